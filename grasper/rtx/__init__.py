@@ -1,0 +1,1 @@
+"""UMI RTX arm: serial protocol, pyserial driver, kinematics and the controller emulator."""
