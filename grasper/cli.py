@@ -1,17 +1,100 @@
-"""The `grasper` command line (placeholder until the subcommands land)."""
+"""The `grasper` command line: trials, explain, repl, emulator, bench, demo.
+
+Every subcommand has `--help`.  Heavy modules are imported only by the subcommand that
+needs them, so `grasper --help` is instant.
+"""
+
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
+from pathlib import Path
+
+__all__ = ["main", "build_parser"]
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_KB = REPO_ROOT / "kb"
+RECORDINGS = REPO_ROOT / "recordings"
+
+
+def _add_run_options(p: argparse.ArgumentParser, *, trials: int) -> None:
+    p.add_argument("--trials", type=int, default=trials, metavar="N", help="number of grasp trials (default %(default)s)")
+    p.add_argument("--seed", type=int, default=1, metavar="S", help="seed of the workcell and the scenes (default %(default)s)")
+    p.add_argument("--kb", type=Path, default=DEFAULT_KB, metavar="DIR",
+                   help="knowledge base to read and write (default: the repo's kb/)")
+    p.add_argument("--fresh", action="store_true", help="start that KB from the initial knowledge (learned files are set aside, not deleted)")
+    p.add_argument("--no-learn", action="store_true", help="never refine: the paper's non-tuning runs (fixed baseline)")
+    p.add_argument("--pieces", default="train", metavar="train|heldout|DIR",
+                   help="piece set: built-in training or held-out set, or a folder of PNG silhouettes / JSON polygons")
+    p.add_argument("--piece-size", type=float, default=60.0, metavar="MM", help="longest side of imported pieces (default %(default)s mm)")
+    p.add_argument("--clutter", choices=("none", "low", "high"), default="none", help="neighbouring pieces around the target")
+    p.add_argument("--json", type=Path, metavar="FILE", help="write the trial records and summary as JSON (and a learning-curve PNG beside it)")
+    p.add_argument("--rerun", type=Path, metavar="FILE.rrd", help="write a rerun recording of every trial")
+    p.add_argument("--port", metavar="DEVICE", help="a real RTX on this serial port (default: the emulated arm on a pseudo-terminal)")
+    p.add_argument("--images", type=Path, metavar="DIR", help="with --port: read camera images from this folder instead of a frame grabber")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="grasper",
+        description="GRASPER: grasp planning that learns uncertainty tolerance from its own failures "
+        "(after Bennett & DeJong). Runs on a simulated UMI RTX workcell by default.",
+    )
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more logging (-vv for debug)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("trials", help="run grasp trials with learning (the main job)",
+                       description="Run grasp trials: perceive, explain, execute on the (emulated) RTX, refine on failure.")
+    _add_run_options(p, trials=20)
+
+    p = sub.add_parser("demo", help="what `make demo` runs: fresh KB, 60 trials, low clutter, recordings/demo.*",
+                       description="Fresh KB, 60 learning trials on the training pieces with low clutter, fixed seed; "
+                       "writes recordings/demo.rrd, recordings/demo.json and recordings/demo.png.")
+    p.add_argument("--trials", type=int, default=60, metavar="N")
+    p.add_argument("--seed", type=int, default=7, metavar="S")
+    p.add_argument("--kb", type=Path, default=DEFAULT_KB, metavar="DIR",
+                   help="knowledge base the demo starts fresh and learns into (default: the repo's kb/)")
+
+    p = sub.add_parser("explain", help="plan one scene and print the proof, the chosen parameters and why")
+    p.add_argument("--seed", type=int, default=1, metavar="S")
+    p.add_argument("--kb", type=Path, default=DEFAULT_KB, metavar="DIR")
+    p.add_argument("--pieces", default="train", metavar="train|heldout|DIR")
+    p.add_argument("--piece-size", type=float, default=60.0, metavar="MM")
+    p.add_argument("--clutter", choices=("none", "low", "high"), default="none")
+    p.add_argument("--trial", type=int, default=0, metavar="I", help="which scene of the seeded sequence (default 0)")
+
+    p = sub.add_parser("repl", help="SWI-Prolog toplevel with the KB loaded and Python in-process")
+    p.add_argument("--kb", type=Path, default=DEFAULT_KB, metavar="DIR")
+    p.add_argument("--records", type=Path, metavar="FILE.json", help="trial records to load for the helpers")
+
+    sub.add_parser("emulator", help="run the emulated RTX controller on a pseudo-terminal and print its path",
+                   add_help=False)
+
+    p = sub.add_parser("bench", help="timings and learning figures against the baselines")
+    p.add_argument("--quick", action="store_true", help="fewer trials (a smoke run)")
+    p.add_argument("--json", type=Path, default=RECORDINGS / "bench.json", metavar="FILE")
+    p.add_argument("--seed", type=int, default=7, metavar="S")
+    return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="grasper")
-    parser.add_subparsers(dest="command")
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["emulator"]:
+        from grasper.rtx.emulator import main as emulator_main
+
+        return emulator_main(argv[1:])
+    parser = build_parser()
     args = parser.parse_args(argv)
+    logging.basicConfig(level=(logging.WARNING, logging.INFO, logging.DEBUG)[min(args.verbose, 2)],
+                        format="%(levelname)s %(name)s: %(message)s")
     if args.command is None:
         parser.print_help()
-    return 0
+        return 0
+    from grasper import commands
+
+    return int(getattr(commands, args.command)(args))
 
 
 if __name__ == "__main__":

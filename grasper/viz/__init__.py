@@ -1,0 +1,1 @@
+"""Visualisation: rerun recordings of trials and the learning-curve plot."""
