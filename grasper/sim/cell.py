@@ -160,7 +160,7 @@ class Workcell:
         mat = self.data.xmat[b].reshape(3, 3)
         yaw = math.degrees(math.atan2(mat[1, 0], mat[0, 0]))
         tilt = math.degrees(math.acos(min(1.0, abs(float(mat[2, 2])))))
-        return PiecePose(x * 1000.0, y * 1000.0, z * 1000.0, yaw, tilt)
+        return PiecePose(float(x) * 1000.0, float(y) * 1000.0, float(z) * 1000.0, yaw, tilt)
 
     def piece_friction(self, name: str) -> float:
         return self.scene.placements[self._index(name)].friction

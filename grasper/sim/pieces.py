@@ -133,10 +133,11 @@ def make_piece(name: str, outline_mm: npt.ArrayLike) -> PieceShape:
             f"piece {name!r} does not fit the {GRIPPER_MAX_OPENING_MM:.0f} mm gripper along any "
             f"direction (narrowest width {width:.1f} mm)"
         )
-    cx, cy = poly.centroid.x, poly.centroid.y
-    xy = np.asarray(poly.exterior.coords)[:-1] - [cx, cy]
+    xy = np.asarray(poly.exterior.coords)[:-1]
     if len(xy) > _MAX_VERTICES:
         xy = _resample(xy, _MAX_VERTICES)
+    c = Polygon(xy).centroid
+    xy = xy - [c.x, c.y]
     return PieceShape(name, tuple((float(x), float(y)) for x, y in xy))
 
 

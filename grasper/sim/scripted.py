@@ -104,8 +104,13 @@ def grasp_trial(
     lift_mm: float = 30.0,
     hold_s: float = 1.0,
     monitor: Monitor | None = None,
+    stop_after_descent: bool = False,
 ) -> Trace:
-    """Approach above (x, y), open, descend, close, lift, hold.  `current` holds the setpoints."""
+    """Approach above (x, y), open, descend, close, lift, hold.  `current` holds the setpoints.
+
+    With `stop_after_descent` the trial ends after the descent (as an executor would after a
+    stall); the opening fields then hold the readings at that point.
+    """
     above = ik(x_mm, y_mm, SAFE_HEIGHT_MM, angle_deg)
     joints = {j: abs(above[j] - current[j]) for j in ("shoulder", "elbow", "yaw")}
     rate = {j: max(APPROACH_SPEED_DEG_S, v / 1.0) for j, v in joints.items()}  # <= ~1 s
@@ -123,6 +128,8 @@ def grasp_trial(
     move(arm, current, {"zed": descend_to_mm - ZED_TOP_TIP_HEIGHT_MM}, {"zed": DESCEND_SPEED_MM_S}, watch)
     hold(arm, 0.1, watch)
     tip = ZED_TOP_TIP_HEIGHT_MM + arm.position("zed")
+    if stop_after_descent:
+        return Trace(tip, peak[0], arm.position("gripper"), arm.position("gripper"))
     move(arm, current, {"gripper": 0.0}, {"gripper": CLOSE_SPEED_MM_S}, monitor)
     hold(arm, 0.2, monitor)
     closed = arm.position("gripper")
