@@ -35,7 +35,15 @@ at z = 0):
    iterations, solref 0.004/1, solimp 0.95/0.99/0.001 (physics.md, essential parameters),
    gravity compensation on every arm body.  Piece friction is set per piece through geom
    priority 2 (pieces) over the pads' 1, so each piece's own drawn friction is the
-   pad-piece friction; the table (priority 3) gives 0.4 for piece-table and pad-table.
+   pad-piece friction (the role physics.md gives pad priority: one known coefficient per
+   pad-piece pair, never MuJoCo's max-mixing); the table (priority 3) gives 0.4 for
+   piece-table and pad-table.
+9. **Collision bits**: bit 1 = pads, palm, piece parts (pads/palm also carry bit 2's
+   affinity, so they hit the table); bit 2 = table <-> each piece's *foot*, a massless
+   convex-hull prism that carries the piece on the table.  The convex parts themselves do
+   not touch the table: the support polygon of a rigid laminar piece is its convex hull
+   anyway, and one hull gives ~4 table contacts instead of ~4 per part (3-5x faster in
+   clutter).  Sleeping is enabled, so pieces at rest cost nothing until a pad wakes them.
 """
 
 from __future__ import annotations

@@ -3,9 +3,11 @@
 The planner is told none of these numbers.  Each is drawn from a seeded generator,
 either once per workcell (calibration errors that a real installation would carry for
 its whole life) or once per move / per piece.  Camera calibration and image noise are
-documented next to the camera model, in ``grasper/sim/camera.py`` (``OverheadCamera``);
-together with the n-gon approximation made by perception they complete the list of
-uncertainty sources in design.md section 3.
+documented next to the camera model, in ``grasper/sim/camera.py`` (``CameraNoise``:
+per-workcell offset ~1 mm per axis, rotation ~0.3 deg, scale ~0.3 %, plus blur, pixel
+noise and uneven lighting, each with its reasoning); together with the n-gon
+approximation made by perception they complete the list of uncertainty sources in
+design.md section 3.
 
 Magnitudes and why (1 sigma unless said; every draw is clipped at 3 sigma)
 ---------------------------------------------------------------------------

@@ -74,3 +74,14 @@ def grasp(wc: Workcell, x: float, y: float, angle: float, opening: float, **kw: 
     watch = Watch(wc)
     trace = grasp_trial(wc.backend, setpoints(wc.backend), x, y, angle, opening, monitor=watch, **kw)  # type: ignore[arg-type]
     return trace, watch
+
+
+def warnings(wc: Workcell) -> dict[str, int]:
+    """MuJoCo warnings raised so far in the workcell's data (empty when clean)."""
+    import mujoco
+
+    return {
+        mujoco.mjtWarning(i).name: int(w.number)
+        for i, w in enumerate(wc.data.warning)
+        if i < int(mujoco.mjtWarning.mjNWARNING) and w.number > 0
+    }

@@ -8,7 +8,7 @@ import pytest
 
 from grasper.workcell import PIECE_THICKNESS_MM
 
-from .helpers import CENTRE, cell, grasp, rect, wedge
+from .helpers import CENTRE, cell, grasp, rect, warnings, wedge
 
 X, Y = CENTRE
 MAX_PENETRATION_MM = 1.0  # test (e)
@@ -23,6 +23,7 @@ def test_a_centred_grasp_on_parallel_faces_lifts_and_holds() -> None:
     assert trace.closed_opening_mm == pytest.approx(30.0, abs=1.5)
     assert trace.descend_effort < 0.3  # no stall on the way down
     assert watch.penetration_mm < MAX_PENETRATION_MM
+    assert warnings(wc) == {}
 
 
 def test_b_finger_onto_piece_top_stalls_zed_at_piece_thickness() -> None:
@@ -56,6 +57,7 @@ def test_c_faces_beyond_friction_limit_squeeze_out() -> None:
     moved = math.hypot(pose.x_mm - X, pose.y_mm - Y)
     assert moved > 10.0 or abs(pose.yaw_deg) > 10.0, (moved, pose.yaw_deg)  # squeezed out / rotated
     assert watch.penetration_mm < MAX_PENETRATION_MM
+    assert warnings(wc) == {}
 
 
 def test_c_parallel_faces_of_the_same_piece_hold() -> None:
