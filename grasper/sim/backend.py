@@ -6,7 +6,10 @@ setpoint is aimed at (setpoint - offset) plus a fresh repeatability error drawn 
 joint starts a new move (its setpoint changes after a step in which it did not).  Each
 :meth:`step` ramps the actuator targets linearly from where the last step left them; the
 ramp is also slew-limited to the motor's top speed (``arm_model.TOP_SPEED``), so no
-command can slam a finger through a 6 mm edge (physics.md section 4).  Per-step Python
+command can slam a finger through a 6 mm edge (physics.md section 4).  Setpoint changes
+below ``MOVE_DEADBAND`` (e.g. the yaw hinge setpoint following the elbow reading through
+the motor coupling) follow the command but do not start a new move; a move starts when the
+setpoint leaves the value where the joint last came to rest by more than the deadband.  Per-step Python
 work is a vector write of ``ctrl`` and ``mj_step``: no contact scans.
 """
 
@@ -24,6 +27,8 @@ from grasper.sim.uncertainty import RepeatabilityNoise, WorkcellErrors
 __all__ = ["MujocoArm"]
 
 _LINEAR = frozenset({"zed", "gripper"})  # mm <-> m; the others deg <-> rad
+MOVE_DEADBAND = 0.01  # mm / deg: a move starts when the setpoint leaves its rest value by this
+REST_CHANGE = 0.001  # mm / deg: a moving joint whose setpoint changes less in a step is at rest
 
 
 def _to_si(joint: str, value: float) -> float:
@@ -60,6 +65,7 @@ class MujocoArm:
         self._repeat = np.zeros(len(ARM_ACTUATORS))  # current per-move error (mm / deg)
         self._moving = np.zeros(len(ARM_ACTUATORS), dtype=bool)
         self._changed = np.zeros(len(ARM_ACTUATORS), dtype=bool)
+        self._anchor = np.zeros(len(ARM_ACTUATORS))  # setpoint where each joint last came to rest
         self._ctrl = data.ctrl[: len(ARM_ACTUATORS)].copy()
         self._t0 = float(data.time)
         self._dt = float(model.opt.timestep)
@@ -71,12 +77,13 @@ class MujocoArm:
     # -- ArmBackend ------------------------------------------------------------------------
     def set_setpoint(self, joint: str, value: float) -> None:
         i = self._i(joint)
-        if value != self._command[i]:
-            if not self._moving[i] and self._noise.enabled:
-                self._repeat[i] = self._noise.draw(joint)
-            self._command[i] = value
+        if abs(value - self._command[i]) > REST_CHANGE:
             self._changed[i] = True
-            self._moving[i] = True
+        self._command[i] = value
+        if not self._moving[i] and abs(value - self._anchor[i]) > MOVE_DEADBAND:
+            self._moving[i] = True  # a new move: a new end-point error
+            if self._noise.enabled:
+                self._repeat[i] = self._noise.draw(joint)
 
     def set_force_limit(self, joint: str, fraction: float) -> None:
         if not 0.0 < fraction <= 1.0:
@@ -89,6 +96,8 @@ class MujocoArm:
         if seconds < 0:
             raise ValueError(f"`seconds` must be >= 0, got {seconds}")
         n = int(round(seconds / self._dt))
+        came_to_rest = self._moving & ~self._changed
+        self._anchor[came_to_rest] = self._command[came_to_rest]
         self._moving &= self._changed
         self._changed[:] = False
         if n == 0:
@@ -136,7 +145,8 @@ class MujocoArm:
         for joint, value in positions.items():
             i = self._i(joint)
             lo, hi = JOINT_RANGE[joint]
-            self._command[i] = value
+            self._command[i] = self._anchor[i] = value
+            self._moving[i] = False
             true_si = _to_si(joint, min(max(value - self._offset[i], lo), hi))
             if joint == "gripper":
                 d.qpos[self._qadr["finger_a"]] = d.qpos[self._qadr["finger_b"]] = true_si / 2

@@ -25,7 +25,12 @@ from grasper.sim.pieces import PieceShape
 from grasper.sim.scene import Scene, make_scene
 from grasper.sim.scripted import hold, move
 from grasper.sim.shapes import piece_set
-from grasper.sim.uncertainty import REALISTIC, ArmUncertainty, RepeatabilityNoise, draw_workcell_errors
+from grasper.sim.uncertainty import (
+    REALISTIC,
+    ArmUncertainty,
+    RepeatabilityNoise,
+    draw_workcell_errors,
+)
 from grasper.sim.world import build_world, piece_body_name
 
 __all__ = ["Workcell", "PiecePose", "Outcome", "GripReport"]

@@ -7,7 +7,7 @@ import numpy as np
 from grasper.sim import Workcell
 from grasper.sim.uncertainty import REALISTIC, RepeatabilityNoise, draw_workcell_errors
 
-from .helpers import CENTRE, grasp
+from .helpers import grasp
 
 
 def _run(seed: int) -> tuple[Workcell, np.ndarray]:
@@ -41,7 +41,7 @@ def test_f_repeatability_noise_changes_each_move_not_each_tick() -> None:
     arm = wc.backend
     start = arm.setpoint("shoulder")
     ends = []
-    for k in range(4):  # the same target reached four times, from alternating sides
+    for _ in range(4):  # the same target reached four times, from alternating sides
         for target in (start + 5.0, start):
             for i in range(1, 26):
                 arm.set_setpoint("shoulder", arm.setpoint("shoulder") + (target - arm.setpoint("shoulder")) * i / 25)

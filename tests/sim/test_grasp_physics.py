@@ -87,6 +87,8 @@ def test_d_finger_landing_on_a_neighbour_stalls() -> None:
     assert trace.descend_effort == pytest.approx(0.5, abs=0.01)
     assert PIECE_THICKNESS_MM - 1.6 < trace.descend_tip_mm < PIECE_THICKNESS_MM
     assert watch.penetration_mm < MAX_PENETRATION_MM
+    n = wc.piece_pose("neighbour")
+    assert math.hypot(n.x_mm - X, n.y_mm - (Y + 30.0 + gap)) < 0.5  # stalled on, not shoved
 
 
 def test_d_clear_neighbour_does_not_stall() -> None:

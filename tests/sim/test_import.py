@@ -9,7 +9,13 @@ import cv2
 import numpy as np
 import pytest
 
-from grasper.sim import PieceRejectedError, SimError, load_piece_dir, piece_from_json, piece_from_png
+from grasper.sim import (
+    PieceRejectedError,
+    SimError,
+    load_piece_dir,
+    piece_from_json,
+    piece_from_png,
+)
 from grasper.sim.pieces import min_width_mm
 
 
