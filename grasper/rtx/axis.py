@@ -1,0 +1,146 @@
+"""One emulated servo controller (axis) of an IP: parameters, setpoint, flags.
+
+Counts are kept as floats internally and rounded on every read.  CURRENT_POSITION is the
+servo *setpoint* and CP_ERROR = setpoint - encoder, so the encoder (ACTUAL_POSITION) is
+CURRENT_POSITION - CP_ERROR, as the UvA library computes it (rtx-protocol.md section 7).
+
+Units: SPEED s moves the setpoint by ``s * SPEED_COUNTS_PER_S`` counts per second;
+MAX_FORCE and CURRENT_FORCE share the drive scale ``0 .. DRIVE_FULL_SCALE`` where
+DRIVE_FULL_SCALE is the actuator's peak force (``ArmBackend`` effort 1.0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from grasper.rtx.joints import MotorSpec
+from grasper.rtx.protocol import Drive, Param, Status
+
+__all__ = [
+    "Axis", "DEFAULT_PARAMS", "DRIVE_FULL_SCALE", "SPEED_COUNTS_PER_S", "SERVO_PARAMS",
+    "clamp16",
+]
+
+DRIVE_FULL_SCALE = 100  # MAX_FORCE / CURRENT_FORCE units at the actuator's peak force
+SPEED_COUNTS_PER_S = 10.0  # setpoint speed, counts per second per SPEED unit
+DEFAULT_PARAMS: dict[Param, int] = {  # restored by IP_DEFAULT and IP_RESET [our choice]
+    Param.ERROR_LIMIT: 500,
+    Param.NEW_POSITION: 0,
+    Param.SPEED: 50,
+    Param.KP: 100,
+    Param.KI: 0,
+    Param.KD: 20,
+    Param.DEAD_BAND: 3,
+    Param.OFFSET: 0,
+    Param.MAX_FORCE: 50,
+    Param.ACCELERATION_TIME: 10,
+    Param.USER_RAM: 0,
+    Param.USER_IO: 0,
+}
+SERVO_PARAMS = frozenset({Param.ERROR_LIMIT, Param.SPEED, Param.KP, Param.KI, Param.KD,
+                          Param.DEAD_BAND, Param.MAX_FORCE, Param.ACCELERATION_TIME})
+SETTLE_TICKS = 4  # ticks without encoder motion that end a task whose setpoint has arrived
+STILL_COUNTS = 0.5  # encoder change per tick below which the axis counts as still
+OVERTRAVEL_FORCE_PER_COUNT = 1.0  # drive units per count of push into an end stop
+
+
+def clamp16(v: float) -> int:
+    return int(min(0x7FFF, max(-0x8000, round(v))))
+
+
+@dataclass
+class Axis:
+    """State of one controller; `motor` is None for an unused controller slot."""
+
+    motor: MotorSpec | None
+    params: dict[Param, int] = field(default_factory=lambda: dict(DEFAULT_PARAMS))
+    offset: float = 0.0  # counts = offset + counts_per_unit * motor units
+    setpoint: float = 0.0
+    actual: float = 0.0
+    force: int = 0
+    target: float | None = None
+    manual: Drive = Drive.STOP
+    task: bool = False
+    stopped: bool = False
+    error_exceeded: bool = False
+    reset: bool = True
+    relative: bool = False
+    force_mode: bool = False
+    engaged: bool = False
+    limp: bool = False
+    still_ticks: int = 0
+
+    @property
+    def powered(self) -> bool:
+        return self.engaged and not self.limp
+
+    @property
+    def error(self) -> float:
+        return self.setpoint - self.actual
+
+    def status(self) -> int:
+        bits = (Status.TASK_IN_PROGRESS if self.task else 0) | (Status.STOPPED if self.stopped else 0)
+        bits |= (Status.ERROR_LIMIT if self.error_exceeded else 0) | (Status.RESET if self.reset else 0)
+        bits |= (0x10 if self.relative else 0) | (0x20 if self.force_mode else 0)
+        return int(bits | (Status.ENGAGED if self.powered else 0))
+
+    def halt(self, stopped_flag: bool = False) -> None:
+        """Stop any motion and hold where the encoder is."""
+        if stopped_flag and (self.task or self.manual in (Drive.FORWARD, Drive.REVERSE)):
+            self.stopped = True
+        self.target, self.manual, self.task = None, Drive.STOP, False
+        self.setpoint = self.actual
+
+    def start(self) -> None:
+        """A new motion command: clear the sticky event flags."""
+        self.stopped = self.error_exceeded = self.reset = False
+        self.limp, self.still_ticks = False, 0
+
+    def redefine(self, counts: float) -> None:
+        """Make the encoder read `counts` here without moving (CURRENT_POSITION write)."""
+        self.offset += counts - self.actual
+        self.actual = self.setpoint = counts
+        self.target, self.task = None, False
+
+    def read(self, code: Param) -> int:
+        if code is Param.CURRENT_POSITION:
+            return clamp16(self.setpoint)
+        if code is Param.CP_ERROR:
+            return clamp16(self.error)
+        if code is Param.CURRENT_FORCE:
+            return self.force
+        if code is Param.ACTUAL_POSITION:
+            return clamp16(self.actual)
+        return self.params[code]
+
+    def advance_setpoint(self, dt: float) -> None:
+        if not self.powered:
+            return
+        step = max(0, self.params[Param.SPEED]) * SPEED_COUNTS_PER_S * dt
+        if self.manual is Drive.FORWARD:
+            self.setpoint += step
+        elif self.manual is Drive.REVERSE:
+            self.setpoint -= step
+        elif self.target is not None:
+            d = self.target - self.setpoint
+            self.setpoint = self.target if abs(d) <= step else self.setpoint + step * (1 if d > 0 else -1)
+
+    def update(self, actual: float, effort: float, overtravel_counts: float) -> None:
+        """New encoder reading: forces, error-limit trip, task completion."""
+        moved = abs(actual - self.actual)
+        self.actual = actual
+        if not self.powered:
+            self.setpoint, self.force, self.task = actual, 0, False
+            return
+        max_force = max(0, self.params[Param.MAX_FORCE])
+        push = OVERTRAVEL_FORCE_PER_COUNT * abs(overtravel_counts)
+        self.force = int(round(min(max_force, max(effort * DRIVE_FULL_SCALE, push))))
+        self.still_ticks = self.still_ticks + 1 if moved < STILL_COUNTS else 0
+        if abs(self.error) > max(0, self.params[Param.ERROR_LIMIT]):
+            self.error_exceeded = self.reset = True
+            self.halt()
+            return
+        if self.target is not None and self.setpoint == self.target:
+            settled = abs(self.error) <= max(1, self.params[Param.DEAD_BAND])
+            if settled or self.still_ticks >= SETTLE_TICKS:
+                self.target, self.task = None, False

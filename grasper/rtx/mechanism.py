@@ -1,0 +1,120 @@
+"""The emulator's view of the arm mechanism: motor units <-> ArmBackend joints.
+
+Motor units are degrees (elbow, shoulder, yaw *motor*, wrist motors) or millimetres (zed,
+gripper opening).  The yaw motor is coupled to the elbow (motor = hinge + elbow / 2); the
+differential wrist (IP0) has no backend joint and is modelled here kinematically (pitch =
+(W1 + W2) / 2, roll = (W1 - W2) / 2, in motor degrees).  The mechanical end stops are
+emulated here so that homing against them works on any backend: a setpoint beyond a stop
+is clamped before it reaches the backend, and the overtravel is reported so that the
+controller can make CURRENT_FORCE rise as the servo pushes into the stop.
+"""
+
+from __future__ import annotations
+
+import logging
+
+from grasper.rtx.arm_backend import JOINTS, ArmBackend
+from grasper.workcell import GRIPPER_MAX_OPENING_MM, ZED_TRAVEL_MM
+
+__all__ = ["Mechanism", "END_STOPS", "MOTOR_NAMES", "MIN_FORCE_FRACTION"]
+
+logger = logging.getLogger(__name__)
+
+END_STOPS: dict[str, tuple[float, float]] = {  # physical joint ranges (backend units)
+    "zed": (-ZED_TRAVEL_MM, 0.0),
+    "shoulder": (-90.0, 90.0),
+    "elbow": (-180.0, 151.0),
+    "yaw": (-110.0, 110.0),  # the hinge; the motor range shifts with the elbow
+    "gripper": (0.0, GRIPPER_MAX_OPENING_MM),
+    "pitch": (-98.0, 4.0),
+    "roll": (-132.0, 181.0),
+}
+MOTOR_NAMES: tuple[str, ...] = ("elbow", "shoulder", "zed", "yaw", "gripper", "wrist1", "wrist2")
+MIN_FORCE_FRACTION = 1e-3  # what MAX_FORCE 0 / a free motor maps to (the protocol wants > 0)
+WRIST_FREE_EFFORT = 0.01  # effort fraction of the modelled wrist motors
+ATTACH_MOVE_S = 2.0  # time given a newly attached backend to reach the current pose, per stage
+ATTACH_SETTLE_S = 0.2
+
+
+def _clamp(v: float, lo_hi: tuple[float, float]) -> float:
+    return min(max(v, lo_hi[0]), lo_hi[1])
+
+
+class Mechanism:
+    """Motor-level access to an :class:`ArmBackend` plus the modelled wrist."""
+
+    def __init__(self, backend: ArmBackend, wrist_pitch_deg: float = -40.0) -> None:
+        self.backend = backend
+        self._pitch = wrist_pitch_deg
+        self._roll = 0.0
+        self._force_fraction: dict[str, float] = {}
+
+    # -- readings ---------------------------------------------------------------------
+    def positions(self) -> dict[str, float]:
+        """Motor positions in motor units, from the backend encoders."""
+        b = self.backend
+        elbow = b.position("elbow")
+        return {
+            "elbow": elbow,
+            "shoulder": b.position("shoulder"),
+            "zed": b.position("zed"),
+            "yaw": b.position("yaw") + elbow / 2.0,
+            "gripper": b.position("gripper"),
+            "wrist1": self._pitch + self._roll,
+            "wrist2": self._pitch - self._roll,
+        }
+
+    def efforts(self) -> dict[str, float]:
+        """Motor efforts as fractions of peak, 0..1."""
+        out = {j: float(self.backend.effort(j)) for j in JOINTS}
+        out["wrist1"] = out["wrist2"] = WRIST_FREE_EFFORT
+        return out
+
+    # -- commands -----------------------------------------------------------------------
+    def command(self, setpoints: dict[str, float]) -> dict[str, float]:
+        """Send motor setpoints (motor units); returns the overtravel beyond the end stops."""
+        over: dict[str, float] = {}
+        b = self.backend
+        elbow_pos = b.position("elbow")
+        for joint in ("zed", "shoulder", "elbow", "gripper"):
+            sp = setpoints[joint]
+            clamped = _clamp(sp, END_STOPS[joint])
+            over[joint] = sp - clamped
+            b.set_setpoint(joint, clamped)
+        hinge = setpoints["yaw"] - elbow_pos / 2.0
+        clamped = _clamp(hinge, END_STOPS["yaw"])
+        over["yaw"] = hinge - clamped
+        b.set_setpoint("yaw", clamped)
+        m1, m2 = setpoints["wrist1"], setpoints["wrist2"]
+        pitch, roll = (m1 + m2) / 2.0, (m1 - m2) / 2.0
+        self._pitch, self._roll = _clamp(pitch, END_STOPS["pitch"]), _clamp(roll, END_STOPS["roll"])
+        dp, dr = pitch - self._pitch, roll - self._roll
+        over["wrist1"], over["wrist2"] = dp + dr, dp - dr
+        return over
+
+    def set_force_limit(self, motor: str, fraction: float) -> None:
+        """Cap a motor's drive (fraction of peak); wrist motors are modelled, no backend call."""
+        fraction = min(1.0, max(MIN_FORCE_FRACTION, fraction))
+        self._force_fraction[motor] = fraction
+        if motor in JOINTS:
+            self.backend.set_force_limit(motor, fraction)
+
+    def step(self, seconds: float) -> None:
+        self.backend.step(seconds)
+
+    # -- swapping the mechanism ---------------------------------------------------------
+    def attach(self, backend: ArmBackend) -> None:
+        """Swap in `backend`, driving it into the current joint configuration (zed first)."""
+        old = self.backend
+        pose = {j: old.position(j) for j in JOINTS}
+        for joint, fraction in self._force_fraction.items():
+            if joint in JOINTS:
+                backend.set_force_limit(joint, fraction)
+        backend.set_setpoint("zed", pose["zed"])
+        backend.step(ATTACH_MOVE_S)
+        for joint in JOINTS:
+            backend.set_setpoint(joint, pose[joint])
+        backend.step(ATTACH_MOVE_S)
+        backend.step(ATTACH_SETTLE_S)
+        self.backend = backend
+        logger.info("attached backend %s at %s", type(backend).__name__, pose)
