@@ -1,0 +1,168 @@
+"""Numeric geometry for the grasping domain theory, called from Prolog with ``py_call``.
+
+These are the *foreign predicates* of ``kb/domain.pl``: plain functions over plain
+data (vertex lists in mm, table frame, CCW; angles in degrees) so that janus can
+convert arguments and results without object references.  The Prolog side
+declares, for each of them, which outputs are data-approximate and their
+qualitative influences; nothing here knows about qualitative reasoning.
+
+Grasp frame: origin at the grasp point ``(x, y)``; ``u`` along the closing axis at
+``angle_deg`` (counter-clockwise from the table x axis), ``v`` along the faces
+(``u`` turned +90 deg).  A finger pad covers the band ``|v| <= band_mm / 2``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from shapely import affinity
+from shapely.geometry import LineString, Polygon, box
+
+__all__ = [
+    "NO_NEIGHBOUR_MM",
+    "min_span",
+    "closest_distance",
+    "face_pairs",
+    "polygon_problem",
+]
+
+NO_NEIGHBOUR_MM = 1.0e6  # distance reported when no other object lies in the band (mm)
+_FAR_MM = 1.0e5  # half length of the band strip (mm); far beyond the workspace
+
+Vertices = Sequence[Sequence[float]]
+
+
+def _in_grasp_frame(vertices: Vertices, x: float, y: float, angle_deg: float) -> Polygon:
+    poly = Polygon([(float(px), float(py)) for px, py in vertices])
+    moved = affinity.translate(poly, -x, -y)
+    return affinity.rotate(moved, -angle_deg, origin=(0.0, 0.0))
+
+
+def _band(band_mm: float) -> Polygon:
+    return box(-_FAR_MM, -band_mm / 2.0, _FAR_MM, band_mm / 2.0)
+
+
+def min_span(
+    vertices: Vertices, x: float, y: float, angle_deg: float, band_mm: float
+) -> tuple[float, float]:
+    """Extent of an object on each side of the grasp point within the pad band.
+
+    Returns ``(left, right)``: how far (mm, >= 0) the object reaches along ``-u``
+    and ``+u`` inside ``|v| <= band_mm / 2``.  An object that misses the band gives
+    ``(0.0, 0.0)``.
+
+    >>> min_span([(-10, -5), (10, -5), (10, 5), (-10, 5)], 0, 0, 0, 20)
+    (10.0, 10.0)
+    >>> min_span([(-10, -5), (10, -5), (10, 5), (-10, 5)], 0, 0, 90, 4)
+    (5.0, 5.0)
+    >>> min_span([(100, 100), (110, 100), (110, 110)], 0, 0, 0, 20)
+    (0.0, 0.0)
+    """
+    clipped = _in_grasp_frame(vertices, x, y, angle_deg).intersection(_band(band_mm))
+    if clipped.is_empty:
+        return (0.0, 0.0)
+    minu, _, maxu, _ = clipped.bounds
+    return (round(max(0.0, -minu), 6), round(max(0.0, maxu), 6))
+
+
+def closest_distance(
+    others: Sequence[Vertices], x: float, y: float, angle_deg: float, band_mm: float
+) -> float:
+    """Distance (mm) along the closing axis from the grasp point to the nearest
+    other object inside the pad band, ``NO_NEIGHBOUR_MM`` if there is none.
+
+    >>> closest_distance([[(30, -5), (40, -5), (40, 5), (30, 5)]], 0, 0, 0, 20)
+    30.0
+    >>> closest_distance([[(30, 50), (40, 50), (40, 60)]], 0, 0, 0, 20)
+    1000000.0
+    >>> closest_distance([], 0, 0, 0, 20)
+    1000000.0
+    """
+    axis = LineString([(0.0, -band_mm / 2.0), (0.0, band_mm / 2.0)])
+    best = NO_NEIGHBOUR_MM
+    for vertices in others:
+        clipped = _in_grasp_frame(vertices, x, y, angle_deg).intersection(_band(band_mm))
+        if not clipped.is_empty:
+            best = min(best, float(clipped.distance(axis)))
+    return round(best, 6)
+
+
+def _unit(dx: float, dy: float) -> tuple[float, float]:
+    n = math.hypot(dx, dy)
+    return (dx / n, dy / n)
+
+
+def face_pairs(vertices: Vertices) -> list[tuple[int, int, float, float, float, float, float, float]]:
+    """Geometry of every opposed face pair of a CCW n-gon.
+
+    Face ``i`` (1-based) runs from vertex ``i`` to vertex ``i + 1``.  For each pair
+    ``i < j`` whose outward normals point apart (angle between the face lines
+    below 90 deg, positive separation) returns ``(i, j, angle_deg, overlap_mm,
+    separation_mm, grasp_x_mm, grasp_y_mm, grasp_angle_deg)``: the angle between
+    the faces (0 = parallel), the overlap of their projections along the faces,
+    their distance along the closing axis, the grasp point (midway between the
+    faces, centred on the overlap) and the closing-axis direction in (-90, 90].
+
+    >>> face_pairs([(0, 0), (40, 0), (40, 20), (0, 20)])[0][:5]
+    (1, 3, 0.0, 40.0, 20.0)
+    >>> [p[:3] for p in face_pairs([(0, 0), (10, 0), (0, 10)])]  # legs at 90 deg: no pair
+    [(1, 2, 45.0), (2, 3, 45.0)]
+    """
+    pts = [(float(px), float(py)) for px, py in vertices]
+    n = len(pts)
+    faces = [(pts[k], pts[(k + 1) % n]) for k in range(n)]
+    normals = [_unit(b[1] - a[1], a[0] - b[0]) for a, b in faces]
+    out = []
+    for i in range(n):
+        for j in range(i + 1, n):
+            pair = _face_pair(faces[i], faces[j], normals[i], normals[j])
+            if pair is not None:
+                out.append((i + 1, j + 1, *pair))
+    return out
+
+
+def _face_pair(fi, fj, ni, nj):  # type: ignore[no-untyped-def]
+    dot = -(ni[0] * nj[0] + ni[1] * nj[1])
+    angle = math.degrees(math.acos(max(-1.0, min(1.0, dot))))
+    if angle >= 90.0:
+        return None
+    ux, uy = _unit(nj[0] - ni[0], nj[1] - ni[1])
+    vx, vy = -uy, ux
+    si = sum(p[0] * ux + p[1] * uy for p in fi) / 2.0
+    sj = sum(p[0] * ux + p[1] * uy for p in fj) / 2.0
+    sep = sj - si
+    if sep <= 0.0:
+        return None
+    ai = sorted(p[0] * vx + p[1] * vy for p in fi)
+    aj = sorted(p[0] * vx + p[1] * vy for p in fj)
+    lo, hi = max(ai[0], aj[0]), min(ai[1], aj[1])
+    overlap = max(0.0, hi - lo)
+    uc, vc = (si + sj) / 2.0, (lo + hi) / 2.0
+    gx, gy = uc * ux + vc * vx, uc * uy + vc * vy
+    gangle = math.degrees(math.atan2(uy, ux))
+    if gangle <= -90.0:
+        gangle += 180.0
+    elif gangle > 90.0:
+        gangle -= 180.0
+    return tuple(round(v, 6) for v in (angle, overlap, sep, gx, gy, gangle))
+
+
+def polygon_problem(vertices: Vertices) -> str:
+    """``"ok"`` for a simple CCW polygon of positive area, else the problem.
+
+    >>> polygon_problem([(0, 0), (10, 0), (0, 10)])
+    'ok'
+    >>> polygon_problem([(0, 0), (0, 10), (10, 0)])
+    'clockwise'
+    >>> polygon_problem([(0, 0), (10, 10), (10, 0), (0, 10)])
+    'self-intersecting'
+    """
+    poly = Polygon([(float(px), float(py)) for px, py in vertices])
+    if not poly.is_valid:
+        return "self-intersecting"
+    if poly.area <= 0.0:
+        return "zero area"
+    if not poly.exterior.is_ccw:
+        return "clockwise"
+    return "ok"

@@ -1,0 +1,309 @@
+"""The bridge to the Prolog reasoning core: the only module that imports janus.
+
+:class:`KnowledgeBase` loads ``prolog/`` and a knowledge-base folder (its
+``domain.pl``/``parameters.pl`` if it has them, else the repository's ``kb/``,
+then its learned file) and exposes planning, monitoring and refinement with
+frozen dataclasses (docs/interfaces.md section 2).  Values cross as janus input
+bindings, never formatted into goal strings; Prolog errors become
+:class:`~grasper.errors.TheoryError` or :class:`~grasper.errors.PlanningError`.
+Expectations are checked in Prolog; nothing here decides what to tune.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+import janus_swi as janus
+
+from grasper import workcell
+from grasper.errors import PlanningError, TheoryError
+
+__all__ = [
+    "KnowledgeBase",
+    "Plan",
+    "Operator",
+    "Monitor",
+    "Verdict",
+    "Refinement",
+    "Preference",
+    "QualityFunction",
+    "ProofGraph",
+]
+
+logger = logging.getLogger(__name__)
+
+_REPO = Path(__file__).resolve().parent.parent
+_PROLOG_LOADER = _REPO / "prolog" / "grasper.pl"
+_REPO_KB = _REPO / "kb"
+_GRIPPER_NAME = "g"  # the one gripper of the workcell, as named in the scene facts
+
+
+class ObjectLike(Protocol):
+    """What assert_scene needs of a perceived object (perception's ObjectFacts)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def vertices_mm(self) -> Sequence[Sequence[float]]: ...
+
+
+@dataclass(frozen=True, slots=True)
+class ProofGraph:
+    """A proof as a directed graph: node ids, their labels, (parent, child) edges."""
+
+    node_ids: tuple[str, ...]
+    labels: tuple[str, ...]
+    edges: tuple[tuple[str, str], ...]
+
+    def __post_init__(self) -> None:
+        if len(self.node_ids) != len(self.labels):
+            raise ValueError(f"`labels` must match `node_ids`, got {len(self.labels)}")
+
+
+@dataclass(frozen=True, slots=True)
+class Monitor:
+    """A monitored action (paper Figure 7)."""
+
+    step: int
+    record: tuple[str, ...]
+    expectation: str
+    termination: str
+    justification: str
+
+
+@dataclass(frozen=True, slots=True)
+class Operator:
+    """One plan step: name, arguments (mm / deg / s) and its monitor, if any."""
+
+    name: str
+    args: dict[str, float]
+    monitor: Monitor | None
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    """A monitored grasp plan and the explanation behind it."""
+
+    plan_id: str
+    target: str
+    params: dict[str, Any]
+    operators: tuple[Operator, ...]
+    from_stored_plan: bool
+    proof_nodes: int
+    proof_depth: int
+    proof_text: str
+    proof_graph: ProofGraph
+
+
+@dataclass(frozen=True, slots=True)
+class Verdict:
+    """Whether a step's expectation held for the readings."""
+
+    ok: bool
+    expectation: str
+    step: int
+
+
+@dataclass(frozen=True, slots=True)
+class Refinement:
+    """The outcome of tuning after a violated expectation (already persisted)."""
+
+    tuning_id: str | None
+    target: str
+    tuning_proof_text: str
+    tuning_proof_graph: ProofGraph
+    tuned: tuple[tuple[str, str], ...]
+    preferences: tuple[str, ...]
+    notes: tuple[str, ...]
+    learned_file: Path
+
+
+@dataclass(frozen=True, slots=True)
+class Preference:
+    """A learned preference <low, high, relation> with its origin."""
+
+    parameter: str
+    id: str
+    low: str
+    high: str
+    relation: str
+    failure_point: str
+    trial: str
+    expectation: str
+    tuning_id: str
+
+
+@dataclass(frozen=True, slots=True)
+class QualityFunction:
+    """Samples of a parameter's quality function in the latest plan's context."""
+
+    parameter: str
+    x: tuple[float, ...]
+    quality: tuple[float, ...]
+    breakpoints: tuple[tuple[str, float, float], ...]
+
+
+_loaded_prolog = False
+
+
+def _ensure_prolog_loaded() -> None:
+    global _loaded_prolog
+    if not _loaded_prolog:
+        os.environ.setdefault("PYTHONPATH", str(_REPO))
+        janus.consult(str(_PROLOG_LOADER))
+        _loaded_prolog = True
+
+
+def _call(goal: str, inputs: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Run a constant goal string with inputs; map Prolog errors to ours."""
+    try:
+        result = janus.query_once(goal, dict(inputs or {}))
+    except janus.PrologError as err:
+        message = str(err)
+        if "existence_error(grasp" in repr(err) or "No grasp exists" in message:
+            raise PlanningError(message) from err
+        raise TheoryError(message) from err
+    if not result.get("truth", False):
+        raise TheoryError(f"knowledge base goal failed: {goal.split('(')[0]}")
+    return result
+
+
+def _graph(d: Mapping[str, Any]) -> ProofGraph:
+    return ProofGraph(
+        node_ids=tuple(d["ids"]),
+        labels=tuple(d["labels"]),
+        edges=tuple((a, b) for a, b in d["edges"]),
+    )
+
+
+def _operator(d: Mapping[str, Any]) -> Operator:
+    m = d["monitor"]
+    monitor = None
+    if m is not None:
+        monitor = Monitor(
+            step=int(m["step"]),
+            record=tuple(m["record"]),
+            expectation=m["expectation"],
+            termination=m["termination"],
+            justification=m["justification"],
+        )
+    return Operator(name=d["name"], args={k: float(v) for k, v in d["args"].items()}, monitor=monitor)
+
+
+def _readings(readings: Mapping[str, float]) -> list[list[Any]]:
+    return [[str(k), float(v)] for k, v in readings.items()]
+
+
+class KnowledgeBase:
+    """GRASPER's knowledge base: domain theory, parameters, learned knowledge.
+
+    Args:
+        kb_dir: folder of the knowledge base; learned knowledge is read from and
+            written to ``kb_dir/learned.pl``.  Its own ``domain.pl`` is used if
+            present, else the repository's ``kb/domain.pl``.
+        fresh: set the learned file aside (renamed ``learned.pl.bak-<time>``,
+            never deleted) and start from the initial knowledge.
+    """
+
+    def __init__(self, kb_dir: Path, fresh: bool = False) -> None:
+        self.kb_dir = Path(kb_dir).resolve()
+        if not self.kb_dir.is_dir():
+            raise ValueError(f"`kb_dir` must be an existing folder, got {kb_dir!s}")
+        own = self.kb_dir / "domain.pl"
+        self.domain_file = own if own.exists() else _REPO_KB / "domain.pl"
+        _ensure_prolog_loaded()
+        info = _call(
+            "grasper_bridge:kb_open(Dir, Domain, Fresh, Info)",
+            {"Dir": str(self.kb_dir), "Domain": str(self.domain_file), "Fresh": "true" if fresh else "false"},
+        )["Info"]
+        self.learned_file = Path(info["learned_file"])
+        self.kept_as = None if info["kept_as"] is None else Path(info["kept_as"])
+        logger.info("knowledge base %s (learned file %s, fresh=%s)", self.kb_dir, self.learned_file, fresh)
+
+    def assert_scene(
+        self, objects: Sequence[ObjectLike], target: str, gripper_opening_mm: float
+    ) -> None:
+        """Replace the scene facts: the perceived n-gons, the target, the gripper."""
+        objs = [[o.name, [[float(x), float(y)] for x, y in o.vertices_mm]] for o in objects]
+        gripper = [
+            _GRIPPER_NAME,
+            float(gripper_opening_mm),
+            workcell.GRIPPER_MAX_OPENING_MM,
+            workcell.PAD_WIDTH_MM,
+            workcell.PAD_THICKNESS_MM,
+        ]
+        _call(
+            "grasper_bridge:kb_assert_scene(Objects, Target, Gripper)",
+            {"Objects": objs, "Target": target, "Gripper": gripper},
+        )
+
+    def plan(self, target: str) -> Plan:
+        """Plan a grasp of ``target`` (stored generalized plan first, else a full proof).
+
+        Raises:
+            PlanningError: no grasp exists in the current scene.
+        """
+        d = _call("grasper_bridge:kb_plan(Target, Plan)", {"Target": target})["Plan"]
+        return Plan(
+            plan_id=d["plan_id"],
+            target=d["target"],
+            params=dict(d["params"]),
+            operators=tuple(_operator(o) for o in d["operators"]),
+            from_stored_plan=bool(d["from_stored_plan"]),
+            proof_nodes=int(d["proof_nodes"]),
+            proof_depth=int(d["proof_depth"]),
+            proof_text=d["proof_text"],
+            proof_graph=_graph(d["proof_graph"]),
+        )
+
+    def check(self, plan: Plan, step: int, readings: Mapping[str, float]) -> Verdict:
+        """Check step ``step``'s expectation (in Prolog) against the readings."""
+        d = _call(
+            "grasper_bridge:kb_check(Id, Step, Readings, V)",
+            {"Id": plan.plan_id, "Step": int(step), "Readings": _readings(readings)},
+        )["V"]
+        return Verdict(ok=bool(d["ok"]), expectation=d["expectation"], step=int(d["step"]))
+
+    def refine(
+        self, plan: Plan, step: int, readings: Mapping[str, float], trial_id: str | int
+    ) -> Refinement:
+        """Tune after step ``step``'s expectation was violated; persist what was learned."""
+        d = _call(
+            "grasper_bridge:kb_refine(Id, Step, Readings, Trial, R)",
+            {"Id": plan.plan_id, "Step": int(step), "Readings": _readings(readings), "Trial": str(trial_id)},
+        )["R"]
+        return Refinement(
+            tuning_id=None if d["tuning_id"] == "none" else d["tuning_id"],
+            target=d["target"],
+            tuning_proof_text=d["tuning_text"],
+            tuning_proof_graph=_graph(d["tuning_graph"]),
+            tuned=tuple((p, dr) for p, dr in d["tuned"]),
+            preferences=tuple(d["preferences"]),
+            notes=tuple(d["notes"]),
+            learned_file=Path(d["learned_file"]),
+        )
+
+    def preferences(self) -> list[Preference]:
+        """Every learned preference with its origin."""
+        ps = _call("grasper_bridge:kb_preferences(Ps)")["Ps"]
+        return [Preference(**{k: str(v) for k, v in p.items()}) for p in ps]
+
+    def quality_function(self, param: str) -> QualityFunction:
+        """Samples of ``param``'s quality function in the latest plan's context."""
+        d = _call("grasper_bridge:kb_quality(P, Q)", {"P": param})["Q"]
+        return QualityFunction(
+            parameter=d["parameter"],
+            x=tuple(float(x) for x in d["x"]),
+            quality=tuple(float(q) for q in d["q"]),
+            breakpoints=tuple((str(e), float(x), float(q)) for e, x, q in d["breakpoints"]),
+        )
+
+    def rules_text(self, param: str) -> str:
+        """The current parameter rules of ``param`` as Prolog text."""
+        return str(_call("grasper_bridge:kb_rules(P, T)", {"P": param})["T"])

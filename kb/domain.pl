@@ -1,0 +1,324 @@
+:- module(grasper_domain,
+          [ % The theory, as data for the EBG meta-interpreter
+            rule/3,                     % ?Id, ?Head, ?Body
+            operational/1,              % +Goal
+            % Plan parameters (kb/parameters.pl)
+            parameter/4,                % ?Name, ?Kind, ?Goal, ?Quantity
+            parameter_bounds/4,         % ?Name, ?Goal, ?Low, ?High
+            context_quantity/5,         % ?Name, ?Goal, ?QName, ?Value, ?Body
+            parameter_candidates/3,     % ?Name, ?Goal, ?Candidate
+            % Declarations of the foreign (geometry) predicates
+            data_approximate/2,         % +Goal, -Quantity
+            influence/4,                % +Goal, -Out, -In, -Sign
+            test_definition/2           % +Goal, -Comparison
+          ]).
+:- use_module(library(janus), [py_call/2]).
+:- use_module(library(lists), [member/2]).
+:- use_module(grasper_prolog(qcalc)).
+:- use_module(grasper_prolog(scene)).
+
+:- dynamic
+    face_pair_memo_/10,     % Generation, O, F1, F2, Angle, Overlap, Sep, X, Y, A
+    face_pairs_done_/2.     % Generation, O
+
+/** <module> The grasping domain theory
+
+Horn clauses for grasp_object/2 and its subgoals, stored as
+`rule(Id, Head, Body)` for grasper_ebg.  Arithmetic goes only through the
+calculation predicates of grasper_qcalc and comparisons through its test
+predicates; numeric geometry comes from `grasper.geometry` (shapely) through
+py_call.  Each foreign predicate declares its data-approximate outputs
+(data_approximate/2) and its qualitative influences (influence/4).
+Thresholds are named facts with their units.
+
+The plan: choose a face pair (parameter grasp_faces), compute the grasp
+point and closing angle, choose the opening (parameter opening_width),
+check the descent is collision free (object and neighbours), that the
+fingers surround the object (every vertex between the two faces) and that
+the grasp is stable (face angle), then the operators with their monitors
+(the paper's Figure 7 form: record, expectation, termination,
+justification).
+
+Grasp frame: closing axis u at angle A through (X, Y); the pads' inner faces
+sit at u = -W/2 and u = +W/2, each 8 mm thick (gripper_perp_width) and 20 mm
+wide along the faces (finger_parallel_width).
+*/
+
+:- include(parameters).
+
+                 /*******************************
+                 *          THRESHOLDS          *
+                 *******************************/
+
+monitor_force_limit(30).                % zed CURRENT_FORCE during descent, drive units
+finger_overlap_limit_mm(0.0).           % object may reach this far past a pad's inner face
+max_face_angle_deg(20.0).               % faces further from parallel are not a grasp pair
+min_face_overlap_mm(5.0).               % faces must overlap this much along the faces
+surround_tolerance_mm(0.5).             % vertices may lie this far outside the face lines
+safe_height_mm(40.0).                   % finger-tip height for moves above the pieces
+piece_thickness_mm(6.0).                % laminar pieces
+grasp_tip_height_mm(1.0).               % finger-tip height when grasping
+lift_height_mm(60.0).                   % finger-tip height after the lift
+hold_time_s(1.0).                       % hold after the lift
+close_opening_tolerance_mm(4.0).        % final opening vs face separation after close
+hold_opening_change_limit_mm(2.0).      % opening change allowed while lifting/holding
+
+                 /*******************************
+                 *             RULES            *
+                 *******************************/
+
+%!  rule(?Id, ?Head, ?Body:list) is nondet.
+%
+%   The domain theory: Head holds if every goal of Body does.
+
+rule(grasp_object, grasp_object(G, O),
+     [ gripper(G), target(O), object(O),
+       grasp_configuration(G, O, F1, F2, Ang, X, Y, A, Sep, W),
+       safe_descent(G, O, X, Y, A, W),
+       secure_grasp(G, O, F1, F2, Ang, X, Y, A, Sep, W),
+       grasp_operators(G, O, F1, F2, Ang, X, Y, A, Sep, W)
+     ]).
+rule(grasp_configuration,
+     grasp_configuration(G, O, F1, F2, Ang, X, Y, A, Sep, W),
+     [ chosen_grasp_faces(G, O, F1, F2, Ang),
+       grasp_faces_opposed(O, F1, F2, Ang),
+       faces_fit_gripper(G, O, F1, F2, Sep),
+       grasp_pose(O, F1, F2, X, Y, A),
+       chosen_opening_width(G, X, Y, A, O, W)
+     ]).
+rule(grasp_face_candidate, grasp_face_candidate(G, O, F1, F2, Ang),
+     [ face_pair(O, F1, F2, Ang),
+       grasp_faces_opposed(O, F1, F2, Ang),
+       faces_fit_gripper(G, O, F1, F2, _)
+     ]).
+rule(grasp_faces_opposed, grasp_faces_opposed(O, F1, F2, Ang),
+     [ face(O, F1, _, _, _, _), face(O, F2, _, _, _, _),
+       max_face_angle_deg(MaxAng), lt(Ang, MaxAng),
+       face_overlap(O, F1, F2, Ov), min_face_overlap_mm(MinOv), ge(Ov, MinOv)
+     ]).
+rule(faces_fit_gripper, faces_fit_gripper(G, O, F1, F2, Sep),
+     [ face_separation(O, F1, F2, Sep), max_gripper_opening(G, Max),
+       lt(Sep, Max)
+     ]).
+rule(grasp_pose, grasp_pose(O, F1, F2, X, Y, A),
+     [ grasp_point(O, F1, F2, X, Y), grasp_angle(O, F1, F2, A) ]).
+rule(safe_descent, safe_descent(G, O, X, Y, A, W),
+     [ approach_clear(_Zs),
+       no_gripper_collision(G, X, Y, A, W, O)
+     ]).
+rule(approach_clear, approach_clear(Zs),
+     [ safe_height_mm(Zs), piece_thickness_mm(Tk), lt(Tk, Zs) ]).
+rule(no_gripper_collision, no_gripper_collision(G, X, Y, A, W, O),
+     [ no_gripper_collision_object(G, X, Y, A, W, O),
+       no_gripper_collision_neighbours(G, X, Y, A, W, O)
+     ]).
+rule(no_gripper_collision_object, no_gripper_collision_object(G, X, Y, A, W, O),
+     [ finger_parallel_width(G, B),
+       min_span_for_object(O, X, Y, A, B, L, R),
+       half(W, H),
+       finger_clear_of_extent(L, H),
+       finger_clear_of_extent(R, H)
+     ]).
+rule(finger_clear_of_extent, finger_clear_of_extent(Extent, H),
+     [ dif(Extent, H, Intrusion),
+       finger_overlap_limit_mm(Limit),
+       le(Intrusion, Limit)
+     ]).
+rule(no_gripper_collision_neighbours,
+     no_gripper_collision_neighbours(G, X, Y, A, W, O),
+     [ finger_parallel_width(G, B),
+       distance_to_closest_object(O, X, Y, A, B, Radius),
+       gripper_perp_width(G, T),
+       half(W, H),
+       sum(H, T, Outer),
+       le(Outer, Radius)
+     ]).
+rule(secure_grasp, secure_grasp(_G, O, F1, F2, Ang, X, Y, A, Sep, W),
+     [ fingers_surround_object(O, X, Y, A, Sep, W),
+       stable_grasp(O, F1, F2, Ang)
+     ]).
+rule(fingers_surround_object, fingers_surround_object(O, X, Y, A, Sep, W),
+     [ surround_tolerance_mm(Tol),
+       sum(W, Tol, Reach),
+       le(Sep, Reach),
+       axis_direction(A, C, S),
+       half(Sep, HalfSep),
+       sum(HalfSep, Tol, Hi),
+       neg(Hi, Lo),
+       all(vertex(O, _, VX, VY), vertex_between_faces(VX, VY, X, Y, C, S, Lo, Hi))
+     ]).
+rule(vertex_between_faces, vertex_between_faces(VX, VY, X, Y, C, S, Lo, Hi),
+     [ along_closing_axis(VX, VY, X, Y, C, S, U), le(Lo, U), le(U, Hi) ]).
+rule(along_closing_axis, along_closing_axis(VX, VY, X, Y, C, S, U),
+     [ dif(VX, X, DX), dif(VY, Y, DY), times(DX, C, PX), times(DY, S, PY),
+       sum(PX, PY, U)
+     ]).
+rule(stable_grasp, stable_grasp(O, F1, F2, Ang),
+     [ max_face_angle_deg(MaxAng), lt(Ang, MaxAng),
+       face_overlap(O, F1, F2, Ov), min_face_overlap_mm(MinOv), ge(Ov, MinOv)
+     ]).
+rule(grasp_operators, grasp_operators(G, O, F1, F2, Ang, X, Y, A, Sep, W),
+     [ safe_height_mm(Zs), grasp_tip_height_mm(Zg), lift_height_mm(Zl),
+       hold_time_s(Th), monitor_force_limit(FL),
+       close_opening_tolerance_mm(CT), hold_opening_change_limit_mm(HL),
+       operator(move_to, [x_mm=X, y_mm=Y, z_mm=Zs, angle_deg=A], none),
+       operator(open_to, [width_mm=W], none),
+       operator(descend, [z_mm=Zg],
+                monitor([position(zed), force(zed)], lt(force(zed), FL),
+                        le(position(zed), Zg),
+                        no_gripper_collision(G, X, Y, A, W, O))),
+       operator(close, [],
+                monitor([opening], near(opening, Sep, CT), stalled(gripper),
+                        fingers_surround_object(O, X, Y, A, Sep, W))),
+       operator(lift, [z_mm=Zl],
+                monitor([opening_change], le(opening_change, HL),
+                        ge(position(zed), Zl), stable_grasp(O, F1, F2, Ang))),
+       operator(hold, [seconds=Th],
+                monitor([opening_change], le(opening_change, HL),
+                        elapsed(Th), stable_grasp(O, F1, F2, Ang)))
+     ]).
+
+                 /*******************************
+                 *          OPERATIONAL         *
+                 *******************************/
+
+%!  operational(+Goal) is semidet.
+%
+%   Goal is a leaf: a scene fact, a threshold, a calculation or test, a
+%   foreign geometry predicate or an operator.
+
+operational(G) :- leaf_(G), !.
+operational(G) :- grasper_qcalc:calculation_goal(G), !.
+operational(G) :- grasper_qcalc:test_goal(G).
+
+leaf_(object(_)).
+leaf_(vertex(_, _, _, _)).
+leaf_(face(_, _, _, _, _, _)).
+leaf_(target(_)).
+leaf_(gripper(_)).
+leaf_(gripper_opening(_, _)).
+leaf_(max_gripper_opening(_, _)).
+leaf_(finger_parallel_width(_, _)).
+leaf_(gripper_perp_width(_, _)).
+leaf_(monitor_force_limit(_)).
+leaf_(finger_overlap_limit_mm(_)).
+leaf_(max_face_angle_deg(_)).
+leaf_(min_face_overlap_mm(_)).
+leaf_(surround_tolerance_mm(_)).
+leaf_(safe_height_mm(_)).
+leaf_(piece_thickness_mm(_)).
+leaf_(grasp_tip_height_mm(_)).
+leaf_(lift_height_mm(_)).
+leaf_(hold_time_s(_)).
+leaf_(close_opening_tolerance_mm(_)).
+leaf_(hold_opening_change_limit_mm(_)).
+leaf_(min_span_for_object(_, _, _, _, _, _, _)).
+leaf_(distance_to_closest_object(_, _, _, _, _, _)).
+leaf_(face_pair(_, _, _, _)).
+leaf_(face_overlap(_, _, _, _)).
+leaf_(face_separation(_, _, _, _)).
+leaf_(grasp_point(_, _, _, _, _)).
+leaf_(grasp_angle(_, _, _, _)).
+leaf_(axis_direction(_, _, _)).
+leaf_(operator(_, _, _)).
+
+%!  operator(+Name, +Args, +Monitor) is det.
+%
+%   A plan step (always succeeds in the model); Monitor is `none` or
+%   `monitor(Record, Expectation, Termination, Justification)`.
+
+operator(_, _, _).
+
+                 /*******************************
+                 *      FOREIGN PREDICATES      *
+                 *******************************/
+
+%!  data_approximate(+Goal, -Quantity) is nondet.
+%
+%   Quantity, an output of leaf Goal, is data-approximate (DA).
+
+data_approximate(vertex(_, _, X, Y), Q) :- member(Q, [X, Y]).
+data_approximate(min_span_for_object(_, _, _, _, _, L, R), Q) :- member(Q, [L, R]).
+data_approximate(distance_to_closest_object(_, _, _, _, _, R), R).
+data_approximate(face_pair(_, _, _, Ang), Ang).
+data_approximate(face_overlap(_, _, _, Ov), Ov).
+data_approximate(face_separation(_, _, _, Sep), Sep).
+data_approximate(grasp_point(_, _, _, X, Y), Q) :- member(Q, [X, Y]).
+data_approximate(grasp_angle(_, _, _, A), A).
+data_approximate(chosen_grasp_faces(_, _, _, _, Ang), Ang).
+
+%!  influence(+Goal, -Out, -In, -Sign) is nondet.
+%
+%   Qualitative influence of a foreign predicate: Q+(Out, In) (Sign `+`) or
+%   Q-(Out, In) (Sign `-`).  A wider pad band sees more of the object (its
+%   extents grow) and nearer neighbours (the distance shrinks).
+
+influence(min_span_for_object(_, _, _, _, B, L, R), Out, B, +) :- member(Out, [L, R]).
+influence(distance_to_closest_object(_, _, _, _, B, R), R, B, -).
+
+%!  test_definition(+Goal, -Comparison) is semidet.
+%
+%   Theory-specific test predicates defined as a comparison (none here).
+
+test_definition(_, _) :- fail.
+
+%!  min_span_for_object(+O, +X, +Y, +A, +Band, -Left, -Right) is det.
+%
+%   Extent (mm) of O on each side of the grasp point along the closing axis
+%   at angle A, within the pad band of width Band.
+
+min_span_for_object(O, X, Y, A, B, L, R) :-
+    object_polygon(O, Vs),
+    py_call('grasper.geometry':min_span(Vs, X, Y, A, B), L-R).
+
+%!  distance_to_closest_object(+O, +X, +Y, +A, +Band, -Radius) is det.
+%
+%   Distance (mm) along the closing axis from the grasp point to the nearest
+%   other object in the pad band (1.0e6 if none).
+
+distance_to_closest_object(O, X, Y, A, B, Radius) :-
+    other_polygons(O, Ps),
+    py_call('grasper.geometry':closest_distance(Ps, X, Y, A, B), Radius).
+
+%!  face_pair(+O, ?F1, ?F2, -Angle) is nondet.
+%!  face_overlap(+O, +F1, +F2, -Overlap) is semidet.
+%!  face_separation(+O, +F1, +F2, -Sep) is semidet.
+%!  grasp_point(+O, +F1, +F2, -X, -Y) is semidet.
+%!  grasp_angle(+O, +F1, +F2, -A) is semidet.
+%
+%   Geometry of the opposed face pairs of O (grasper.geometry:face_pairs/1,
+%   computed once per scene): the angle between the faces (deg), their
+%   overlap along the faces and separation along the closing axis (mm), the
+%   grasp point midway between them and the closing-axis angle.
+
+face_pair(O, F1, F2, Ang) :- pair_(O, F1, F2, Ang, _, _, _, _, _).
+face_overlap(O, F1, F2, Ov) :- pair_(O, F1, F2, _, Ov, _, _, _, _), !.
+face_separation(O, F1, F2, Sep) :- pair_(O, F1, F2, _, _, Sep, _, _, _), !.
+grasp_point(O, F1, F2, X, Y) :- pair_(O, F1, F2, _, _, _, X, Y, _), !.
+grasp_angle(O, F1, F2, A) :- pair_(O, F1, F2, _, _, _, _, _, A), !.
+
+pair_(O, F1, F2, Ang, Ov, Sep, X, Y, A) :-
+    scene_generation(N),
+    face_pairs_computed_(N, O),
+    face_pair_memo_(N, O, F1, F2, Ang, Ov, Sep, X, Y, A).
+
+face_pairs_computed_(N, O) :-
+    face_pairs_done_(N, O), !.
+face_pairs_computed_(N, O) :-
+    object_polygon(O, Vs),
+    py_call('grasper.geometry':face_pairs(Vs), Pairs),
+    forall(( face_pairs_done_(N0, _), N0 \== N ),
+           ( retractall(face_pair_memo_(N0, _, _, _, _, _, _, _, _, _)),
+             retractall(face_pairs_done_(N0, _)) )),
+    forall(member(-(I, J, Ang, Ov, Sep, X, Y, A), Pairs),
+           ( atom_concat(f, I, F1), atom_concat(f, J, F2),
+             assertz(face_pair_memo_(N, O, F1, F2, Ang, Ov, Sep, X, Y, A)) )),
+    assertz(face_pairs_done_(N, O)).
+
+%!  axis_direction(+A, -C, -S) is det.
+%
+%   C and S are the cosine and sine of the angle A (deg).
+
+axis_direction(A, C, S) :-
+    C is cos(A * pi / 180),
+    S is sin(A * pi / 180).

@@ -1,0 +1,244 @@
+:- module(grasper_bridge,
+          [ kb_open/4,                  % +KbDir, +DomainFile, +Fresh, -Info
+            kb_assert_scene/3,          % +Objects, +Target, +Gripper
+            kb_plan/2,                  % +Target, -Plan
+            kb_check/4,                 % +PlanId, +Step, +Readings, -Verdict
+            kb_refine/5,                % +PlanId, +Step, +Readings, +TrialId, -Refinement
+            kb_preferences/1,           % -Preferences
+            kb_quality/2,               % +Param, -Quality
+            kb_rules/2                  % +Param, -Text
+          ]).
+:- use_module(library(error),
+              [must_be/2, existence_error/2, permission_error/3, type_error/2]).
+:- use_module(library(apply), [maplist/3]).
+:- use_module(library(lists), [member/2, nth0/3]).
+:- use_module(grasper_prolog(scene), [scene_assert/3, gripper/1]).
+:- use_module(grasper_prolog(ebg), [proof_size/3]).
+:- use_module(grasper_prolog(plan)).
+:- use_module(grasper_prolog(params),
+              [preference_intervals/3, quality_samples/5,
+               quality_breakpoints/3, eval_expr/5]).
+:- use_module(grasper_prolog(store)).
+:- use_module(grasper_prolog(repl)).
+
+:- dynamic kb_dir_/1.           % KbDir of the open knowledge base
+
+/** <module> The predicates grasper/kb.py calls (the one Prolog-side bridge)
+
+All conversions between Prolog terms and Python values live here: Python
+sends lists, numbers and atoms through janus input bindings and receives
+dicts (`py{...}`), lists, numbers and strings; no compound term crosses.
+Identifiers cross as atoms, text as strings.  Errors are ISO error terms;
+`existence_error(grasp, Target)` means no plan exists (PlanningError on the
+Python side), everything else is a theory error.
+*/
+
+theory_(grasper_domain).
+
+%!  kb_open(+KbDir, +DomainFile, +Fresh:boolean, -Info:dict) is det.
+%
+%   Load the domain theory from DomainFile (once per process) and the
+%   learned knowledge of KbDir; with Fresh `true` the learned file is set
+%   aside first.  Info has `learned_file` and `kept_as` (or `none`).
+%
+%   @error permission_error(load, domain_theory, DomainFile) if another
+%          domain file is loaded in this process already.
+
+kb_open(Dir, DomainFile, Fresh, py{learned_file: F, kept_as: Kept}) :-
+    must_be(atom, Dir), must_be(atom, DomainFile), must_be(boolean, Fresh),
+    load_domain_(DomainFile),
+    theory_(T),
+    retractall(kb_dir_(_)), assertz(kb_dir_(Dir)),
+    learned_file(Dir, F0), atom_string(F0, F),
+    (   Fresh == true
+    ->  learned_fresh(T, Dir, Kept0), kept_(Kept0, Kept)
+    ;   learned_load(T, Dir), Kept = none
+    ).
+
+kept_(none, @(none)) :- !.
+kept_(K, S) :- atom_string(K, S).
+
+load_domain_(File) :-
+    absolute_file_name(File, Abs, [access(read), file_type(prolog)]),
+    (   current_module(grasper_domain),
+        module_property(grasper_domain, file(Loaded))
+    ->  (   Loaded == Abs -> true
+        ;   permission_error(load, domain_theory, File)
+        )
+    ;   load_files(user:Abs, [if(not_loaded)])
+    ).
+
+%!  kb_assert_scene(+Objects:list, +Target:atom, +Gripper:list) is det.
+%
+%   Objects is a list of `[Name, Vertices]`, Vertices a list of `[X, Y]`;
+%   Gripper is `[Name, OpeningMM, MaxMM, ParallelWidthMM, PerpWidthMM]`.
+
+kb_assert_scene(Objects, Target, Gripper) :-
+    must_be(list, Objects),
+    maplist(object_term_, Objects, Terms),
+    (   Gripper = [G, O, M, P, Q] -> true ; type_error(gripper_spec, Gripper) ),
+    scene_assert(Terms, Target, gripper(G, O, M, P, Q)).
+
+object_term_([Name, Vs], object(Name, Vs)) :- !.
+object_term_(X, _) :- type_error(object_spec, X).
+
+%!  kb_plan(+Target:atom, -Plan:dict) is det.
+%
+%   Plan Target in the current scene (stored plan first, else full proof).
+%
+%   @error existence_error(grasp, Target) if there is no plan.
+
+kb_plan(Target, Plan) :-
+    must_be(atom, Target),
+    theory_(T),
+    (   gripper(G) -> true ; existence_error(gripper, scene) ),
+    (   plan_goal(T, grasp_object(G, Target), Id, Stored)
+    ->  plan_dict_(Id, Target, Stored, Plan)
+    ;   existence_error(grasp, Target)
+    ).
+
+plan_dict_(Id, Target, Stored, py{plan_id: Id, target: Target,
+                                  from_stored_plan: @(Stored),
+                                  params: Params, operators: Ops,
+                                  proof_nodes: N, proof_depth: D,
+                                  proof_text: Text,
+                                  proof_graph: py{ids: Ids, labels: Ls,
+                                                  edges: Es}}) :-
+    plan_record(Id, _, _, Proof, _, _),
+    proof_size(Proof, N, D),
+    proof_text(Proof, Text),
+    proof_graph(Proof, Ids, Ls, Es0),
+    maplist(edge_, Es0, Es),
+    plan_operators(Id, Ops0),
+    foldl_index_(Ops0, 0, Ops),
+    plan_parameter_values(Id, PVs),
+    params_dict_(PVs, Params).
+
+edge_(A-B, [A, B]).
+
+foldl_index_([], _, []).
+foldl_index_([op(N, A, M)|T], K, [py{name: N, args: Args, monitor: Mon}|Ds]) :-
+    maplist(arg_pair_, A, Pairs), dict_pairs(Args, py, Pairs),
+    monitor_dict_(M, K, Mon),
+    K1 is K + 1,
+    foldl_index_(T, K1, Ds).
+
+arg_pair_(K=V, K-V).
+
+monitor_dict_(none, _, @(none)).
+monitor_dict_(monitor(Rec, Exp, Term, Just), K,
+              py{step: K, record: Rs, expectation: E, termination: TT,
+                 justification: J}) :-
+    maplist(term_string_, Rec, Rs),
+    grasper_plan:expectation_text_(Exp, E),
+    grasper_plan:expectation_text_(Term, TT),
+    goal_label(Just, J).
+
+term_string_(T, S) :- format(string(S), "~w", [T]).
+
+params_dict_(PVs, D) :-
+    findall(K-V, param_kv_(PVs, K, V), Pairs),
+    dict_pairs(D, py, Pairs).
+
+param_kv_(PVs, K, V) :-
+    member(opening_width-chosen_opening_width(_, X, Y, A, _, W), PVs),
+    member(K-V, [opening_width_mm-W, grasp_x_mm-X, grasp_y_mm-Y,
+                 grasp_angle_deg-A]).
+param_kv_(PVs, K, V) :-
+    member(grasp_faces-chosen_grasp_faces(_, _, F1, F2, Ang), PVs),
+    format(string(FP), "~w-~w", [F1, F2]),
+    member(K-V, [face_pair-FP, face_angle_deg-Ang]).
+
+%!  kb_check(+PlanId, +Step:integer, +Readings:list, -Verdict:dict) is det.
+%
+%   Readings is a list of `[Name, Value]`.  Verdict has `ok` (boolean),
+%   `expectation` (text) and `step`.
+
+kb_check(Id, Step, Readings, py{ok: @(Ok), expectation: E, step: Step}) :-
+    check_step(Id, Step, Readings, Ok, E).
+
+%!  kb_refine(+PlanId, +Step, +Readings, +TrialId, -Refinement:dict) is det.
+%
+%   Tune after a violated expectation of Step, post the preferences and
+%   save the learned file.  Refinement has `tuning_id`, `target`,
+%   `tuning_text`, `tuning_graph`, `tuned` (list of `[Param, Direction]`),
+%   `preferences` (texts of the posted ones), `notes`, `learned_file`.
+
+kb_refine(Id, Step, Readings, Trial, py{tuning_id: TId, target: Target,
+                                       tuning_text: Text,
+                                       tuning_graph: py{ids: Ids, labels: Ls,
+                                                        edges: Es},
+                                       tuned: Tuned, preferences: Prefs,
+                                       notes: Notes, learned_file: File}) :-
+    must_be(atomic, Trial),
+    theory_(T),
+    refine_step(Id, Step, Readings, Trial, refinement(TId, Tuning, Posted), Notes),
+    tuning_text(Tuning, Text),
+    tuning_graph(Tuning, Ids, Ls, Es0), maplist(edge_, Es0, Es),
+    (   Tuning = tuning(Tg, _, _, _) -> goal_label(Tg, Target) ; Target = "" ),
+    findall([P, D], member(posted(P, D, _), Posted), Tuned),
+    findall(S, ( member(posted(P, _, PId), Posted),
+                 pref_text_(T, P, PId, S) ), Prefs),
+    kb_dir_(Dir),
+    learned_save(T, Dir, File0), atom_string(File0, File).
+
+pref_text_(T, P, PId, S) :-
+    preference_intervals(T, P, Ints),
+    member(preference(PId, Lo, Hi, R, _), Ints), !,
+    format(string(S), "~w ~w: <~q, ~q, ~w>", [P, PId, Lo, Hi, R]).
+
+%!  kb_preferences(-Preferences:list) is det.
+%
+%   Every preference as a dict: `parameter`, `id`, `low`, `high`,
+%   `relation`, `failure_point` (expression texts), `trial`,
+%   `expectation`, `tuning_id`.
+
+kb_preferences(Ps) :-
+    theory_(T),
+    findall(D, pref_dict_(T, D), Ps).
+
+pref_dict_(T, py{parameter: P, id: Id, low: L, high: H, relation: R,
+                 failure_point: FP, trial: Tr, expectation: E, tuning_id: Tu}) :-
+    T:parameter(P, _, _, _),
+    preference_intervals(T, P, Ints),
+    member(preference(Id, Lo, Hi, R, origin(trial(Tr0), expectation(E, _), tuning(Tu))), Ints),
+    grasper_params:preference(T, P, Id, _, F, _),
+    maplist(expr_text_, [Lo, Hi, F], [L, H, FP]),
+    term_string_(Tr0, Tr).
+
+expr_text_(E, S) :- format(string(S), "~q", [E]).
+
+%!  kb_quality(+Param:atom, -Quality:dict) is det.
+%
+%   Samples of Param's quality function in the context of the latest plan
+%   (`x`, `q` lists) and its breakpoints (`[Expr, X, Q]`).
+%
+%   @error existence_error(context, Param) if no plan gave a context yet.
+
+kb_quality(P, py{parameter: P, x: Xs, q: Qs, breakpoints: Bs}) :-
+    must_be(atom, P),
+    theory_(T),
+    (   T:parameter(P, _, _, _) -> true ; existence_error(parameter, P) ),
+    (   latest_context_(P, Ctx) -> true ; existence_error(context, P) ),
+    quality_samples(T, P, Ctx, 100, Samples),
+    findall(X, member(X-_, Samples), Xs),
+    findall(Q, member(_-Q, Samples), Qs),
+    quality_breakpoints(T, P, Breaks),
+    findall([ES, X, Q], ( member(E-Q, Breaks), eval_expr(T, P, Ctx, E, X),
+                          expr_text_(E, ES) ), Bs).
+
+latest_context_(P, Ctx) :-
+    findall(Id, plan_record(Id, _, _, _, _, _), Ids),
+    reverse(Ids, Rev),
+    member(Id, Rev),
+    plan_parameter_values(Id, PVs),
+    memberchk(P-Ctx, PVs), !.
+
+%!  kb_rules(+Param:atom, -Text:string) is det.
+%
+%   The current parameter rules of Param as Prolog text.
+
+kb_rules(P, Text) :-
+    must_be(atom, P),
+    theory_(T),
+    rules_text(T, P, Text).

@@ -1,0 +1,11 @@
+/*  Messages of GRASPER's Prolog side (print_message/2 terms grasper(...)).  */
+
+:- module(grasper_messages, []).
+
+:- multifile prolog:message//1.
+
+prolog:message(grasper(text(S))) --> [ '~s'-[S] ].
+prolog:message(grasper(no_tuning(Step))) -->
+    [ 'No tunable parameter supports the expectation of step ~w'-[Step] ].
+prolog:message(error(existence_error(grasp, Target), _)) -->
+    [ 'No grasp exists for ~w in the current scene'-[Target] ].

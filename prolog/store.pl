@@ -1,0 +1,93 @@
+:- module(grasper_store,
+          [ learned_file/2,             % +KbDir, -File
+            learned_save/3,             % +Theory, +KbDir, -File
+            learned_load/2,             % +Theory, +KbDir
+            learned_fresh/3,            % +Theory, +KbDir, -KeptAs
+            valid_learned_clause/2      % +Theory, +Clause
+          ]).
+:- use_module(library(lists), [append/3, member/2]).
+:- use_module(library(error), [must_be/2]).
+:- use_module(grasper_prolog(kb_io), [kb_save/3, kb_load/3, kb_fresh/2]).
+:- use_module(grasper_prolog(params), [params_snapshot/2, params_restore/2, params_reset/1]).
+:- use_module(grasper_prolog(plan), [plans_snapshot/2, plans_restore/2, plans_reset/1]).
+
+/** <module> Learned knowledge on disk
+
+Everything learned (preferences with their origins, regenerated parameter
+rules, generalized plans, tuning proofs) is one readable Prolog snapshot,
+`<KbDir>/learned.pl`, written atomically by grasper_kb_io after every
+refinement and validated clause by clause when loaded.  A file that does not
+load is moved aside by grasper_kb_io (`learned.pl.corrupt-<time>`) and the
+error names its file and line; learned_fresh/3 moves the file aside
+(`learned.pl.bak-<time>`) so the theory starts from the initial KB.
+*/
+
+%!  learned_file(+KbDir, -File) is det.
+%
+%   The learned-knowledge file of KbDir.
+
+learned_file(Dir, File) :-
+    must_be(text, Dir),
+    directory_file_path(Dir, 'learned.pl', File).
+
+%!  learned_save(+Theory, +KbDir, -File) is det.
+%
+%   Write Theory's learned state to KbDir's learned file (atomically).
+
+learned_save(T, Dir, File) :-
+    learned_file(Dir, File),
+    params_snapshot(T, C1),
+    plans_snapshot(T, C2),
+    append(C1, C2, Clauses),
+    length(Clauses, N),
+    format(string(L2), "Theory ~w: ~d clauses (preferences with their origins, regenerated parameter rules, generalized plans, tuning proofs).", [T, N]),
+    kb_save(File, ["GRASPER learned knowledge (written by grasper_store; do not edit while a run is going).", L2], Clauses).
+
+%!  learned_load(+Theory, +KbDir) is det.
+%
+%   Replace Theory's learned state by KbDir's learned file, or by the initial
+%   KB if there is none.
+%
+%   @error kb_error(File, Line, Message) for a bad file (kept aside).
+
+learned_load(T, Dir) :-
+    learned_file(Dir, File),
+    (   exists_file(File)
+    ->  kb_load(File, grasper_store:valid_learned_clause(T), Clauses),
+        params_restore(T, Clauses),
+        plans_restore(T, Clauses)
+    ;   params_reset(T), plans_reset(T)
+    ).
+
+%!  learned_fresh(+Theory, +KbDir, -KeptAs) is det.
+%
+%   Start Theory from the initial KB: its learned file (if any) is renamed
+%   to KeptAs (`none` if there was none); nothing is deleted.
+
+learned_fresh(T, Dir, KeptAs) :-
+    learned_file(Dir, File),
+    kb_fresh(File, KeptAs),
+    params_reset(T),
+    plans_reset(T).
+
+%!  valid_learned_clause(+Theory, +Clause) is semidet.
+%
+%   Clause is a well-formed learned clause of Theory (a declared parameter,
+%   a known relation, lists where lists belong).
+
+valid_learned_clause(T, learned_preference(P, Id, R, _F, O)) :-
+    declared_(T, P), atom(Id), memberchk(R, [increasing, decreasing]),
+    O = origin(_, _, _).
+valid_learned_clause(T, learned_order(P, Ids)) :-
+    declared_(T, P), is_list(Ids).
+valid_learned_clause(T, learned_generation(P, N)) :-
+    declared_(T, P), integer(N).
+valid_learned_clause(T, learned_rule(P, Id, H, B, _V)) :-
+    declared_(T, P), atom(Id), callable(H), is_list(B),
+    T:parameter(P, _, H0, _), \+ H \= H0.
+valid_learned_clause(_, learned_plan(Id, G, C, GP)) :-
+    atom(Id), callable(G), is_list(C), compound(GP).
+valid_learned_clause(_, learned_tuning(Id, _Trial, tuning(_, _, Tuned, _))) :-
+    atom(Id), is_list(Tuned).
+
+declared_(T, P) :- atom(P), T:parameter(P, _, _, _), !.
