@@ -54,7 +54,7 @@ monitor_force_limit(30).                % zed CURRENT_FORCE during descent, driv
 finger_overlap_limit_mm(0.0).           % object may reach this far past a pad's inner face
 max_face_angle_deg(20.0).               % faces further from parallel are not a grasp pair
 min_face_overlap_mm(5.0).               % faces must overlap this much along the faces
-surround_tolerance_mm(0.5).             % vertices may lie this far outside the face lines
+surround_tolerance_mm(2.0).             % vertices may lie this far outside the face lines
 safe_height_mm(40.0).                   % finger-tip height for moves above the pieces
 piece_thickness_mm(6.0).                % laminar pieces
 grasp_tip_height_mm(1.0).               % finger-tip height when grasping

@@ -1,0 +1,172 @@
+/*  Tests of the grasping domain theory: the paper's worked example and the
+    learning scenarios of issue 3, tests (a)-(c), through the whole core
+    (EBG, parameter rules, monitors, qualitative tuning, preferences).  */
+
+:- use_module('../prolog/grasper').
+:- use_module(domain).
+:- use_module(library(plunit)).
+:- use_module(library(lists)).
+
+:- begin_tests(grasper_domain).
+
+reset_ :-
+    grasper_params:params_reset(grasper_domain),
+    grasper_plan:plans_reset(grasper_domain).
+
+% An isolated 12-gon, 40 x 28 mm, centred in the workspace.
+ellipse_(Cx, Cy, Vs) :-
+    findall([X, Y], ( between(0, 11, K), A is 2*pi*K/12 + pi/12,
+                      X is Cx + 20*cos(A), Y is Cy + 14*sin(A) ), Vs).
+
+isolated_scene_ :-
+    ellipse_(330, 0, Vs),
+    grasper_scene:scene_assert([object(o1, Vs)], o1, gripper(g, 10, 90, 20, 8)).
+
+% The same piece with a neighbour 35 mm from the grasp point along the
+% closing axis (the grasp closes along y on this piece).
+cluttered_scene_ :-
+    ellipse_(330, 0, Vs),
+    grasper_scene:scene_assert(
+        [ object(o1, Vs),
+          object(o2, [[310, 35], [350, 35], [350, 55], [310, 55]]) ],
+        o1, gripper(g, 10, 90, 20, 8)).
+
+plan_(Id, W, Stored) :-
+    grasper_plan:plan_goal(grasper_domain, grasp_object(g, o1), Id, Stored),
+    grasper_plan:plan_parameter_values(Id, PVs),
+    memberchk(opening_width-chosen_opening_width(_, _, _, _, _, W), PVs).
+
+object_width_(Id, Wmin) :-
+    grasper_plan:plan_parameter_values(Id, PVs),
+    memberchk(opening_width-Ctx, PVs),
+    grasper_params:eval_expr(grasper_domain, opening_width, Ctx, l_low, Wmin).
+
+descend_stub_(Id, R) :-
+    grasper_plan:refine_step(Id, 2, ['force(zed)'-60, 'position(zed)'-6.0],
+                             trial_a, R, _).
+
+sub_proof_(P, P).
+sub_proof_(proof(_, _, Ps), S) :- member(P, Ps), sub_proof_(P, S).
+
+% (a) -----------------------------------------------------------------------
+
+test(initial_rule_picks_the_minimum_opening_figure_6, [setup(reset_)]) :-
+    isolated_scene_,
+    plan_(Id, W, false),
+    object_width_(Id, Wmin),
+    assertion(abs(W - Wmin) < 1.0e-9),
+    grasper_plan:plan_record(Id, _, _, Proof, _, _),
+    once(( sub_term(pnode(opening_width, _, Value, _, Ants), Proof) )),
+    assertion(Value == l_low),
+    assertion(memberchk(leaf(gripper_opening(g, _)), Ants)),
+    assertion(memberchk(leaf(lt(_, W)), Ants)).
+
+test(proof_of_one_grasp_has_hundreds_of_nodes, [setup(reset_)]) :-
+    isolated_scene_,
+    plan_(Id, _, _),
+    grasper_plan:plan_record(Id, _, _, Proof, _, _),
+    grasper_ebg:proof_size(Proof, N, D),
+    assertion(N >= 200), assertion(D >= 8).
+
+test(worked_example_descend_stub_tunes_opening_width_up, [setup(reset_)]) :-
+    isolated_scene_,
+    plan_(Id, W0, _),
+    grasper_plan:check_step(Id, 2, ['force(zed)'-60, 'position(zed)'-6.0], Ok, E),
+    assertion(Ok == false), assertion(E == "force(zed) < 30"),
+    descend_stub_(Id, refinement(_, Tuning, Posted)),
+    Tuning = tuning(Target, Proofs, Tuned, _),
+    assertion(Tuned == [opening_width-increase]),
+    assertion(Posted = [posted(opening_width, increase, _)]),
+    % Figure 9's structure: the test predicate, its DA quantity, and the
+    % plan parameter reached through an inverse influence.
+    assertion(Target = le(_, _)),
+    once(( member(P0, Proofs),
+           sub_proof_(P0, proof(pq(-, Target, Tq), approximation_definition, DA)) )),
+    assertion(sub_term(da(_), DA)),
+    once(sub_proof_(P0, proof(pp(Wq, opening_width), plan_parameter, []))),
+    assertion(once(sub_proof_(P0, proof(q(-, Tq, Wq), _, _)))),
+    % the preference is posted at the failure point, as an expression
+    grasper_params:preference(grasper_domain, opening_width, _, increasing, FP, _),
+    assertion(FP == l_low),
+    grasper_plan:plan_parameter_values(Id, PVs),
+    memberchk(opening_width-Ctx, PVs),
+    grasper_params:eval_expr(grasper_domain, opening_width, Ctx, FP, FV),
+    assertion(abs(FV - W0) < 1.0e-9).
+
+test(regenerated_rule_has_figure_11_form_and_opens_as_wide_as_allowed,
+     [setup(reset_)]) :-
+    isolated_scene_,
+    plan_(Id, _, _),
+    descend_stub_(Id, _),
+    findall(V-B, grasper_params:parameter_rule(grasper_domain, opening_width,
+                                               _, _, B, V), Rules),
+    assertion(Rules = [l_high-_]),
+    Rules = [_-Body],
+    assertion(memberchk(distance_to_closest_object(_, _, _, _, _, _), Body)),
+    assertion(memberchk(min(_, _, _), Body)),
+    assertion(( last(Body, le(_, _)) )),
+    plan_(_, W, Stored),
+    assertion(Stored == true),
+    assertion(abs(W - 90.0) < 1.0e-9).
+
+% (b) -----------------------------------------------------------------------
+
+test(too_wide_stub_on_neighbour_posts_decreasing_preference_between_failures,
+     [setup(reset_)]) :-
+    isolated_scene_,
+    plan_(Id1, _, _),
+    descend_stub_(Id1, _),
+    cluttered_scene_,
+    plan_(Id2, W2, _),
+    object_width_(Id2, Wmin),
+    grasper_plan:plan_parameter_values(Id2, PVs),
+    memberchk(opening_width-Ctx, PVs),
+    grasper_params:eval_expr(grasper_domain, opening_width, Ctx, l_high, Whigh),
+    assertion(abs(W2 - Whigh) < 1.0e-9),       % as wide as the neighbour allows
+    assertion(Whigh < 90.0),
+    grasper_plan:refine_step(Id2, 2, ['force(zed)'-60, 'position(zed)'-6.0],
+                             trial_b, refinement(_, T2, _), _),
+    T2 = tuning(Target2, _, Tuned2, _),
+    assertion(Tuned2 == [opening_width-decrease]),
+    assertion(Target2 = le(_, _)),             % the neighbour clearance test
+    grasper_params:preference_intervals(grasper_domain, opening_width, Ints),
+    assertion(Ints = [preference(_, l_low, mid(l_low, l_high), increasing, _),
+                      preference(_, mid(l_low, l_high), l_high, decreasing, _)]),
+    plan_(_, W3, _),
+    assertion(W3 > Wmin + 1.0), assertion(W3 < Whigh - 1.0),
+    assertion(abs(W3 - (Wmin + Whigh) / 2) < 1.0e-6).
+
+% (c) -----------------------------------------------------------------------
+
+% First pair in enumeration order: f1-f3, 5.7 deg apart; f2-f4 are parallel.
+wedge_scene_ :-
+    grasper_scene:scene_assert([object(o1, [[310, -15], [350, -15], [350, 15],
+                                            [310, 11]])],
+                               o1, gripper(g, 10, 90, 20, 8)).
+
+faces_(Id, F1-F2, Ang) :-
+    grasper_plan:plan_parameter_values(Id, PVs),
+    memberchk(grasp_faces-chosen_grasp_faces(_, _, F1, F2, Ang), PVs).
+
+test(unstable_grasp_prefers_more_parallel_faces, [setup(reset_)]) :-
+    wedge_scene_,
+    plan_(Id, _, _),
+    faces_(Id, Pair1, Ang1),
+    assertion(Pair1 == f1-f3), assertion(Ang1 > 5.0),
+    grasper_plan:refine_step(Id, 4, ['opening_change'-6.0], trial_c,
+                             refinement(_, Tuning, _), _),
+    Tuning = tuning(Target, _, Tuned, _),
+    assertion(Target = stable_grasp(_, _, _, _)),
+    assertion(Tuned == [grasp_faces-decrease]),
+    grasper_params:preference(grasper_domain, grasp_faces, _, decreasing, FP, _),
+    assertion(abs(FP - Ang1) < 1.0e-9),
+    plan_(Id2, _, _),
+    faces_(Id2, Pair2, Ang2),
+    assertion(Pair2 == f2-f4), assertion(Ang2 < 1.0e-6).
+
+test(hold_within_limit_is_not_a_violation, [setup(reset_), true(Ok == true)]) :-
+    wedge_scene_,
+    plan_(Id, _, _),
+    grasper_plan:check_step(Id, 5, ['opening_change'-0.5], Ok, _).
+
+:- end_tests(grasper_domain).
