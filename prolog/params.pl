@@ -255,7 +255,9 @@ preference(T, P, Id, R, F, O) :- pref_(T, P, Id, R, F, O).
 
 post_preference(T, P, R, F, Ctx, Origin, Id) :-
     declared_(T, P, _, _, _),
-    must_be(oneof([increasing, decreasing]), R),
+    (   memberchk(R, [increasing, decreasing]) -> true
+    ;   domain_error(oneof([increasing, decreasing]), R)
+    ),
     (   eval_expr(T, P, Ctx, F, FV) -> true
     ;   domain_error(consistent_preferences, P-cannot_evaluate(F))
     ),
