@@ -28,7 +28,14 @@ from typing import Any
 from grasper.rtx.driver import DriverConfig, RtxDriver
 from grasper.rtx.errors import ReachError
 from grasper.rtx.joints import MOTORS, gripper_counts, gripper_mm
-from grasper.rtx.kinematics import JointAngles, TablePose, from_counts, inverse, tip_height_mm, to_counts
+from grasper.rtx.kinematics import (
+    JointAngles,
+    TablePose,
+    from_counts,
+    inverse,
+    tip_height_mm,
+    to_counts,
+)
 from grasper.rtx.protocol import Param, Status
 from grasper.rtx.trace import Sample, Trace
 from grasper.workcell import GRIPPER_MAX_OPENING_MM, ZED_TOP_TIP_HEIGHT_MM
@@ -75,6 +82,7 @@ class RtxArm:
         self._opening_mm = 0.0
         self._open_width_mm = GRIPPER_MAX_OPENING_MM
         self._params: dict[tuple[str, Param], int] = {}
+        self._last = Sample(0.0, math.nan, 0, 0.0)  # last readings, carried into samples
 
     @classmethod
     def open(cls, port: Any, *, config: ArmConfig | None = None,
@@ -113,10 +121,8 @@ class RtxArm:
 
     def _sample(self, t0: float, zed: bool, grip: bool, last: Sample | None) -> Sample:
         d = self.drv
-        height = last.height_mm if last else math.nan
-        force = last.force if last else 0
-        opening = last.opening_mm if last else self._opening_mm
-        grip_force = last.grip_force if last else 0
+        prev = last or self._last
+        height, force, opening, grip_force = prev.height_mm, prev.force, prev.opening_mm, prev.grip_force
         if zed:
             height = tip_height_mm(d.actual("zed") / MOTORS["zed"].counts_per_unit)
             force = d.force("zed")
@@ -124,7 +130,8 @@ class RtxArm:
             opening = gripper_mm(d.actual("gripper"))
             grip_force = d.force("gripper")
             self._opening_mm = opening
-        return Sample(d.link.elapsed_s() - t0, height, force, opening, grip_force)
+        self._last = Sample(d.link.elapsed_s() - t0, height, force, opening, grip_force)
+        return self._last
 
     def _trace(self, op: str, samples: list[Sample], stalled: bool, reason: str,
                before: float, t0: float) -> Trace:
@@ -202,8 +209,11 @@ class RtxArm:
         if stalled:
             self.drv.stop("dead")
         trace = self._trace("descend", samples, stalled, reason, before, t0)
-        self.joints = replace(self.joints, zed_mm=trace.final_height_mm - ZED_TOP_TIP_HEIGHT_MM)
-        self.drv.targets["zed"] = round(self.joints.zed_mm * MOTORS["zed"].counts_per_unit)
+        if stalled and math.isfinite(trace.final_height_mm):  # the arm stays where it stopped
+            zed_mm = min(max(trace.final_height_mm, z_mm), ZED_TOP_TIP_HEIGHT_MM) - ZED_TOP_TIP_HEIGHT_MM
+        else:
+            zed_mm = z_mm - ZED_TOP_TIP_HEIGHT_MM
+        self.joints = replace(self.joints, zed_mm=zed_mm)
         return trace
 
     def _watch_descent(self, t0: float, z_mm: float, max_force: int) -> tuple[list[Sample], str]:

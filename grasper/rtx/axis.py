@@ -103,6 +103,7 @@ class Axis:
         self.target, self.task = None, False
 
     def read(self, code: Param) -> int:
+        code = Param(code)
         if code is Param.CURRENT_POSITION:
             return clamp16(self.setpoint)
         if code is Param.CP_ERROR:

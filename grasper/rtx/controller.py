@@ -21,15 +21,25 @@ Choices where the sources are silent (all documented in the emulator's help):
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from grasper.rtx.arm_backend import ArmBackend
 from grasper.rtx.axis import DEFAULT_PARAMS, DRIVE_FULL_SCALE, SERVO_PARAMS, Axis, clamp16
 from grasper.rtx.joints import motor_at
 from grasper.rtx.mechanism import MOTOR_NAMES, Mechanism
 from grasper.rtx.protocol import (
-    READ_ONLY_PARAMS, Code, Command, Drive, Op, Param, Reply, ReplyKind, checksum,
-    decode_command, encode_reply, interpolation_increments,
+    READ_ONLY_PARAMS,
+    Code,
+    Command,
+    Drive,
+    Op,
+    Param,
+    Reply,
+    ReplyKind,
+    checksum,
+    decode_command,
+    encode_reply,
+    interpolation_increments,
 )
 
 __all__ = ["Controller", "IpState", "VERSION"]

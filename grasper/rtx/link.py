@@ -25,7 +25,15 @@ from typing import Literal, Protocol
 
 from grasper.rtx.errors import ArmError, ProtocolError, SerialTimeoutError
 from grasper.rtx.protocol import (
-    FRAME_S, Code, Command, Op, Reply, ReplyKind, decode_reply, encode_command, reply_length,
+    FRAME_S,
+    Code,
+    Command,
+    Op,
+    Reply,
+    ReplyKind,
+    decode_reply,
+    encode_command,
+    reply_length,
 )
 
 __all__ = ["LinkConfig", "Traffic", "RtxLink", "AxisBusyError", "SerialPort", "open_serial"]
@@ -167,7 +175,7 @@ class RtxLink:
         reply = self.exchange(cmd)
         if reply.kind is ReplyKind.SIMPLE and reply.code in RESTART_CODES and cmd.op is not Op.GO:
             self.traffic.restarts += 1
-            logger.warning("IP%s is in the restarted state; sending GO", "?" if ip is None else ip)
+            logger.info("IP%s is in the restarted state (power-up or reset): sending GO", "" if ip is None else ip)
             self._check(Command(Op.GO), self.exchange(Command(Op.GO)), None)
             if ip is not None:
                 self._toggle[ip] = False
