@@ -9,6 +9,7 @@
 
 :- begin_tests(grasper_domain).
 
+
 reset_ :-
     grasper_params:params_reset(grasper_domain),
     grasper_plan:plans_reset(grasper_domain).

@@ -6,6 +6,8 @@
 :- use_module(ebg).
 :- use_module(library(plunit)).
 
+:- begin_tests(grasper_ebg).
+
 % --- safe-to-stack ---------------------------------------------------------
 :- dynamic sts:parameter/4.
 :- discontiguous sts:is_a/2, sts:volume/2, sts:density/2.
@@ -63,7 +65,6 @@ learned_rule_(T, Goal, (G :- Conds)) :-
     ebg(T, Goal, _, GP, Conds), !,
     proof_goal(GP, G).
 
-:- begin_tests(grasper_ebg).
 
 test(safe_to_stack_gives_the_textbook_rule) :-
     learned_rule_(sts, safe_to_stack(obj1, obj2), R),

@@ -6,6 +6,8 @@
 :- use_module(params).
 :- use_module(library(plunit)).
 
+:- begin_tests(grasper_params).
+
 :- dynamic pt:lo/2, pt:hi/2, pt:cur/2.
 pt:rule(_, _, _) :- fail.
 pt:operational(G) :- functor(G, N, A), memberchk(N/A, [lo/2, hi/2, cur/2, item/2]), !.
@@ -42,7 +44,6 @@ choose_(W) :-
 
 post_(R, FP) :- post_preference(pt, width, R, FP, chosen_width(c, _), origin(t, e, x), _).
 
-:- begin_tests(grasper_params).
 
 test(flat_quality_gives_three_rules_nearest_the_current_value,
      [setup(reset_), true(Vs == [l_low, ctx(current), l_high])]) :-

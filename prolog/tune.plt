@@ -8,6 +8,8 @@
 :- use_module(tune).
 :- use_module(library(plunit)).
 
+:- begin_tests(grasper_tune).
+
 % Carry an item over an obstacle and under a ceiling.
 :- dynamic lift:ceiling/2.
 lift:rule(transfer, transfer(O), [chosen_lift(O, Z), path_clear(O, Z)]).
@@ -51,7 +53,6 @@ explain_(Name, P, GP, Just) :-
 gen_node_(node(Name, G, _), Name, G).
 gen_node_(node(_, _, Cs), Name, G) :- member(C, Cs), gen_node_(C, Name, G).
 
-:- begin_tests(grasper_tune).
 
 test(new_theory_new_test_predicate_tunes_lift_height_up, [setup(reset_)]) :-
     explain_(clear_of_obstacle, P, GP, Just),

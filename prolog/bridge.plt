@@ -1,0 +1,54 @@
+/*  Tests of grasper_bridge, the predicates grasper/kb.py calls: dicts out,
+    plain lists in, ISO errors for bad input.  */
+
+:- use_module(grasper).
+:- use_module(bridge).
+:- use_module(library(plunit)).
+
+:- begin_tests(grasper_bridge, [setup(open_)]).
+
+open_ :-
+    tmp_file(kb, D), make_directory(D),
+    absolute_file_name('../kb/domain.pl', Dom, [relative_to(prolog), access(read)]),
+    atom_string(DA, D),
+    kb_open(DA, Dom, false, _),
+    kb_assert_scene([[o1, [[310, -12], [350, -12], [350, 12], [310, 12]]]], o1,
+                    [g, 10, 90, 20, 8]).
+
+
+test(plan_is_a_dict_for_python) :-
+    kb_plan(o1, P),
+    assertion(is_dict(P, py)),
+    assertion(P.from_stored_plan = @(_)),
+    assertion(P.params.face_pair == "f1-f3"),
+    length(P.operators, 6),
+    nth0(2, P.operators, Descend),
+    assertion(Descend.monitor.expectation == "force(zed) < 30"),
+    assertion(P.proof_nodes > 100),
+    length(P.proof_graph.ids, N), assertion(N =:= P.proof_nodes).
+
+test(check_returns_a_verdict) :-
+    kb_plan(o1, P),
+    kb_check(P.plan_id, 2, [['force(zed)', 61.0], ['position(zed)', 7.0]], V),
+    assertion(V.ok == @(false)).
+
+test(no_grasp_is_an_existence_error_of_a_grasp,
+     [error(existence_error(grasp, o1))]) :-
+    kb_assert_scene([[o1, [[0, 0], [200, 0], [200, 150], [0, 150]]]], o1,
+                    [g, 10, 90, 20, 8]),
+    catch(kb_plan(o1, _), E, (open_, throw(E))).
+
+test(malformed_gripper_is_a_type_error, [error(type_error(gripper_spec, [g]))]) :-
+    kb_assert_scene([[o1, [[0, 0], [2, 0], [2, 1]]]], o1, [g]).
+
+test(another_domain_file_is_refused, [error(permission_error(load, domain_theory, _))]) :-
+    tmp_file(dom, F0), atom_concat(F0, '.pl', F),
+    setup_call_cleanup(open(F, write, S), format(S, ":- module(grasper_domain, []).~n", []), close(S)),
+    tmp_file(kb, D), make_directory(D),
+    kb_open(D, F, false, _).
+
+test(quality_function_of_an_unknown_parameter,
+     [error(existence_error(parameter, nope))]) :-
+    kb_quality(nope, _).
+
+:- end_tests(grasper_bridge).
