@@ -16,8 +16,10 @@ parallax, outward, up to 0.8 mm at the far corners of the view; the optical blur
 corners, ~0.5 mm at 90 degrees, up to ~1.4 mm at 40-degree star tips, and fills concave
 corners by ~1 mm.  On top comes the calibration error itself, which perception cannot
 see: the distance between a table point and its image mapped back through the nominal
-calibration (typically 1-2 mm, at most ~4.6 mm in the worst workcell the camera model
-allows; ``CameraNoise`` in ``grasper/sim/camera.py``).  So the n-gon lies within
+calibration (typically 1-2 mm; the camera model's hard bounds, all three errors at 2.5
+sigma and aligned, allow 3.5 mm offset + 1.6 mm rotation + 0.9 mm scale = 6 mm at the
+middle of the view's edges, 7 mm at its corners; ``CameraNoise`` in
+``grasper/sim/camera.py``).  So the n-gon lies within
 calibration error + ``SENSING_ERROR_MM`` + ``hausdorff_limit_mm`` of the true outline.
 """
 
