@@ -104,17 +104,26 @@ class Mechanism:
 
     # -- swapping the mechanism ---------------------------------------------------------
     def attach(self, backend: ArmBackend) -> None:
-        """Swap in `backend`, driving it into the current joint configuration (zed first)."""
+        """Swap in `backend` and put it into the current joint configuration.
+
+        Uses the backend's optional ``teleport(positions)`` (encoder space; the MuJoCo arm
+        has it) when present, else drives it there through setpoints (zed first).
+        """
         old = self.backend
         pose = {j: old.position(j) for j in JOINTS}
         for joint, fraction in self._force_fraction.items():
             if joint in JOINTS:
                 backend.set_force_limit(joint, fraction)
-        backend.set_setpoint("zed", pose["zed"])
-        backend.step(ATTACH_MOVE_S)
+        teleport = getattr(backend, "teleport", None)  # optional extension (grasper.sim)
+        if callable(teleport):
+            teleport(pose)
+        else:
+            backend.set_setpoint("zed", pose["zed"])
+            backend.step(ATTACH_MOVE_S)
         for joint in JOINTS:
             backend.set_setpoint(joint, pose[joint])
-        backend.step(ATTACH_MOVE_S)
+        if not callable(teleport):
+            backend.step(ATTACH_MOVE_S)
         backend.step(ATTACH_SETTLE_S)
         self.backend = backend
         logger.info("attached backend %s at %s", type(backend).__name__, pose)
