@@ -1,0 +1,146 @@
+"""Tests of grasper/kb.py, the bridge to the Prolog reasoning core."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from grasper.errors import PlanningError, TheoryError
+from grasper.kb import KnowledgeBase, Plan
+
+REPO_KB = Path(__file__).resolve().parent.parent / "kb"
+
+
+@dataclass(frozen=True)
+class Obj:
+    name: str
+    vertices_mm: tuple[tuple[float, float], ...]
+
+
+def ellipse(name: str, cx: float, cy: float, rx: float = 20.0, ry: float = 14.0, n: int = 12) -> Obj:
+    pts = tuple(
+        (cx + rx * math.cos(2 * math.pi * k / n + math.pi / n), cy + ry * math.sin(2 * math.pi * k / n + math.pi / n))
+        for k in range(n)
+    )
+    return Obj(name, pts)
+
+
+STUB = {"force(zed)": 60.0, "position(zed)": 6.0}
+
+
+@pytest.fixture()
+def kb(tmp_path: Path) -> KnowledgeBase:
+    k = KnowledgeBase(tmp_path, fresh=True)
+    k.assert_scene([ellipse("o1", 330.0, 0.0)], "o1", 10.0)
+    return k
+
+
+def test_plan_is_typed_and_monitored(kb: KnowledgeBase) -> None:
+    plan = kb.plan("o1")
+    assert isinstance(plan, Plan)
+    assert [op.name for op in plan.operators] == ["move_to", "open_to", "descend", "close", "lift", "hold"]
+    descend = plan.operators[2]
+    assert descend.monitor is not None and descend.monitor.step == 2
+    assert descend.monitor.expectation == "force(zed) < 30"
+    assert descend.monitor.record == ("position(zed)", "force(zed)")
+    assert descend.monitor.justification.startswith("no_gripper_collision(")
+    assert plan.operators[0].monitor is None
+    assert set(plan.params) >= {"opening_width_mm", "face_pair", "face_angle_deg", "grasp_x_mm", "grasp_y_mm", "grasp_angle_deg"}
+    assert plan.params["opening_width_mm"] == pytest.approx(plan.operators[1].args["width_mm"])
+    assert plan.proof_nodes >= 200 and plan.proof_depth >= 8
+    assert len(plan.proof_graph.node_ids) == plan.proof_nodes
+    assert len(plan.proof_graph.edges) == plan.proof_nodes - 1
+    assert plan.proof_text.startswith("grasp_object(g,o1)")
+    assert plan.from_stored_plan is False
+
+
+def test_check_is_done_in_prolog(kb: KnowledgeBase) -> None:
+    plan = kb.plan("o1")
+    assert kb.check(plan, 2, {"force(zed)": 12.0, "position(zed)": 1.0}).ok is True
+    v = kb.check(plan, 2, STUB)
+    assert v.ok is False and v.expectation == "force(zed) < 30" and v.step == 2
+
+
+def test_refine_tunes_opening_width_and_persists(kb: KnowledgeBase, tmp_path: Path) -> None:
+    plan = kb.plan("o1")
+    w0 = plan.params["opening_width_mm"]
+    ref = kb.refine(plan, 2, STUB, trial_id=7)
+    assert ref.tuned == (("opening_width", "increase"),)
+    assert ref.preferences and "increasing" in ref.preferences[0]
+    assert ref.tuning_proof_text.startswith("PS_up(")
+    assert ref.tuning_proof_graph.node_ids
+    assert ref.learned_file == tmp_path / "learned.pl" and ref.learned_file.exists()
+    again = kb.plan("o1")
+    assert again.from_stored_plan is True
+    assert again.params["opening_width_mm"] == pytest.approx(90.0)
+    assert again.params["opening_width_mm"] > w0
+    (pref,) = kb.preferences()
+    assert (pref.parameter, pref.relation, pref.failure_point, pref.trial) == ("opening_width", "increasing", "l_low", "7")
+    q = kb.quality_function("opening_width")
+    assert q.quality[0] == 0.0 and q.quality[-1] == 1.0 and q.x[-1] == pytest.approx(90.0)
+    assert "distance_to_closest_object" in kb.rules_text("opening_width")
+
+
+def test_reload_gives_the_same_choices(kb: KnowledgeBase, tmp_path: Path) -> None:
+    plan = kb.plan("o1")
+    kb.refine(plan, 2, STUB, trial_id=1)
+    chosen = kb.plan("o1").params
+    kb2 = KnowledgeBase(tmp_path)
+    kb2.assert_scene([ellipse("o1", 330.0, 0.0)], "o1", 10.0)
+    assert kb2.plan("o1").params == chosen
+    assert len(kb2.preferences()) == 1
+
+
+def test_fresh_sets_learned_knowledge_aside(kb: KnowledgeBase, tmp_path: Path) -> None:
+    kb.refine(kb.plan("o1"), 2, STUB, trial_id=1)
+    kb2 = KnowledgeBase(tmp_path, fresh=True)
+    assert kb2.kept_as is not None and kb2.kept_as.exists()
+    assert kb2.preferences() == []
+
+
+def test_corrupt_learned_file_is_a_theory_error_and_kept(tmp_path: Path) -> None:
+    (tmp_path / "learned.pl").write_text("learned_order(opening_width, [).\n", encoding="utf-8")
+    with pytest.raises(TheoryError, match="learned.pl"):
+        KnowledgeBase(tmp_path)
+    assert list(tmp_path.glob("learned.pl.corrupt-*"))
+
+
+@pytest.mark.parametrize(
+    ("vertices", "message"),
+    [
+        (((0.0, 0.0), (1.0, 0.0)), "polygon_with_3_or_more_vertices"),
+        (((0.0, 0.0), (0.0, 10.0), (10.0, 0.0)), "clockwise"),
+    ],
+)
+def test_malformed_scene_is_a_theory_error(kb: KnowledgeBase, vertices: tuple, message: str) -> None:
+    with pytest.raises(TheoryError, match=message):
+        kb.assert_scene([Obj("o1", vertices)], "o1", 10.0)
+    assert kb.plan("o1").target == "o1"  # the previous scene is intact
+
+
+def test_no_grasp_is_a_planning_error(kb: KnowledgeBase) -> None:
+    kb.assert_scene([Obj("o1", ((0.0, 0.0), (200.0, 0.0), (200.0, 150.0), (0.0, 150.0)))], "o1", 10.0)
+    with pytest.raises(PlanningError, match="o1"):
+        kb.plan("o1")
+
+
+def test_bad_requests(kb: KnowledgeBase, tmp_path: Path) -> None:
+    plan = kb.plan("o1")
+    with pytest.raises(TheoryError, match="torque"):
+        kb.check(plan, 2, {"torque": 1.0})
+    with pytest.raises(TheoryError, match="nope"):
+        kb.quality_function("nope")
+    with pytest.raises(TheoryError, match="violated_expectation"):
+        kb.refine(plan, 2, {"force(zed)": 1.0, "position(zed)": 1.0}, trial_id=2)
+    with pytest.raises(ValueError, match="kb_dir"):
+        KnowledgeBase(tmp_path / "missing")
+
+
+def test_repository_kb_is_never_written(kb: KnowledgeBase) -> None:
+    before = sorted(p.name for p in REPO_KB.iterdir())
+    kb.refine(kb.plan("o1"), 2, STUB, trial_id=3)
+    assert sorted(p.name for p in REPO_KB.iterdir()) == before
+    assert not (REPO_KB / "learned.pl").exists() or "learned.pl" in before
