@@ -22,7 +22,8 @@ A theory is a module that defines:
   - operational(Goal): Goal is a leaf (a fact, calculation, test, foreign or
     operator predicate), executed as `call(Theory:Goal)`;
   - parameter(Name, Kind, Goal, Quantity): Goal is the consequent of the
-    parameter rules of plan parameter Name (grasper_params holds the rules).
+    parameter rules of plan parameter Name (grasper_params holds the rules);
+    a theory without parameters declares parameter/4 dynamic.
 
 ebg/5 proves Goal and, in lock-step, a generalized copy of it (the classic
 PROLOG-EBG shape: every rule step fetches one clause and uses two renamed
