@@ -39,6 +39,7 @@ class StepResult:
     readings: dict[str, float]
     trace: Any = None
     ok: bool = True
+    pose: Any = None  # nominal finger-tip pose from the encoders, after a descent
 
 
 @dataclass(slots=True)
@@ -57,7 +58,7 @@ def _trace_readings(trace: Any) -> dict[str, float]:
                        ("opening", "final_opening_mm"), ("opening_change", "opening_change_mm")):
         v = getattr(trace, attr, None)
         if v is not None:
-            out[name] = float(v)
+            out[name] = abs(float(v)) if name == "opening_change" else float(v)
     return out
 
 
@@ -100,7 +101,8 @@ class Executor:
                         step=op.monitor.step, operator=op.name, expectation=op.monitor.expectation,
                         justification=op.monitor.justification, readings=readings)
                     logger.info("step %d %s violated %s: %s", i, op.name, op.monitor.expectation, readings)
-            result.steps.append(StepResult(i, op.name, dict(op.args), readings, trace, ok))
+            pose = self.arm.pose() if op.name == "descend" else None
+            result.steps.append(StepResult(i, op.name, dict(op.args), readings, trace, ok, pose))
             if not ok:
                 self.back_off()
                 break

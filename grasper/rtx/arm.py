@@ -90,6 +90,11 @@ class RtxArm:
         """Open the port (path, pyserial URL or open port); options go to LinkConfig."""
         return cls(RtxDriver.open(port, config=driver_config, **link_options), config)
 
+    @property
+    def opening_mm(self) -> float:
+        """The gripper opening last read from its encoder (mm)."""
+        return self._opening_mm
+
     def disconnect(self) -> None:
         """Close the serial port (``close`` is the gripper operator)."""
         self.drv.close()

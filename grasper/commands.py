@@ -1,0 +1,116 @@
+"""The bodies of the `grasper` subcommands (argument parsing lives in grasper.cli)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from grasper.errors import GrasperError
+
+__all__ = ["trials", "demo", "explain", "repl", "bench", "closing_table"]
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+
+
+def _pct(x: float | None) -> str:
+    return "  n/a" if x is None or x != x else f"{100.0 * x:5.1f}%"
+
+
+def closing_table(doc: dict[str, Any]) -> str:
+    """The table printed after a run: success by window, failures, what was learned."""
+    s = doc["summary"]
+    lines = [
+        f"trials {s['trials']}   successes {s['successes']}   success {_pct(s['success_rate'])}"
+        f"   first half {_pct(s['success_rate_first_half'])}   last half {_pct(s['success_rate_last_half'])}",
+        "",
+        "success by window:",
+    ]
+    for first, last, rate in s["success_by_window"]:
+        bar = "#" * round(20 * rate)
+        lines.append(f"  trials {first:3d}-{last:3d}  {_pct(rate)}  {bar}")
+    lines.append("")
+    lines.append("violated expectations:" if s["failures_by_expectation"] else "violated expectations: none")
+    for exp, n in sorted(s["failures_by_expectation"].items(), key=lambda kv: -kv[1]):
+        lines.append(f"  {n:3d} x  {exp}")
+    if s["failed_outcomes"]:
+        lines.append("failed trials, as scored by the simulator:")
+        for why, n in sorted(s["failed_outcomes"].items(), key=lambda kv: -kv[1]):
+            lines.append(f"  {n:3d} x  {why}")
+    tuned = [(t["index"], tu["parameter"], tu["direction"]) for t in doc["trials"] for tu in t["tuned"]]
+    lines.append(f"preferences learned: {s['preferences_learned']}")
+    for index, param, direction in tuned:
+        lines.append(f"  trial {index:3d}: {param} -> {direction}")
+    lines.append(f"median planning {s['median_plan_ms']:.1f} ms (p95 {s['p95_plan_ms']:.1f} ms), "
+                 f"median trial {s['median_trial_ms']:.0f} ms, stored-plan uses {s['stored_plan_uses']}, "
+                 f"refusals {s['refusals']}")
+    return "\n".join(lines)
+
+
+def _run(args: argparse.Namespace, *, trials: int, seed: int, kb: Path, fresh: bool, learn: bool,
+         pieces: str, clutter: str, json_path: Path | None, rerun_path: Path | None, piece_size: float = 60.0,
+         port: str | None = None, images: Path | None = None, progress: bool = True) -> int:
+    from grasper.experiment import RunConfig, run_trials
+
+    cfg = RunConfig(trials=trials, seed=seed, kb_dir=kb, fresh=fresh, learn=learn, pieces=pieces,
+                    piece_size_mm=piece_size, clutter=clutter, json_path=json_path, rerun_path=rerun_path,
+                    port=port, images=images, progress=progress)
+    try:
+        result = run_trials(cfg)
+    except (GrasperError, ValueError, OSError) as err:
+        print(f"grasper: {err}", file=sys.stderr)
+        return 2
+    print(closing_table(result.document))
+    for label, path in (("JSON", result.json_path), ("learning curve", result.curve_path),
+                        ("rerun recording", result.rerun_path)):
+        if path is not None:
+            print(f"{label}: {path}")
+    print(f"learned knowledge: {Path(kb) / 'learned.pl'}")
+    return 0
+
+
+def trials(args: argparse.Namespace) -> int:
+    """`grasper trials`: the main job."""
+    return _run(args, trials=args.trials, seed=args.seed, kb=args.kb, fresh=args.fresh, learn=not args.no_learn,
+                pieces=args.pieces, clutter=args.clutter, json_path=args.json, rerun_path=args.rerun,
+                piece_size=args.piece_size, port=args.port, images=args.images, progress=not args.no_progress)
+
+
+def demo(args: argparse.Namespace) -> int:
+    """`make demo`: fresh KB, 60 trials, training pieces, low clutter, fixed seed."""
+    rec = REPO_ROOT / "recordings"
+    print(f"GRASPER demo: fresh KB in {args.kb}, {args.trials} trials, training pieces, low clutter, seed {args.seed}")
+    return _run(args, trials=args.trials, seed=args.seed, kb=args.kb, fresh=True, learn=True, pieces="train",
+                clutter="low", json_path=rec / "demo.json", rerun_path=rec / "demo.rrd")
+
+
+def explain(args: argparse.Namespace) -> int:
+    """`grasper explain`: plan one scene and print the proof, the parameters and why."""
+    from grasper.explain import explain_scene
+
+    try:
+        print(explain_scene(seed=args.seed, trial=args.trial, kb_dir=args.kb, pieces=args.pieces,
+                            clutter=args.clutter, piece_size_mm=args.piece_size))
+    except (GrasperError, ValueError) as err:
+        print(f"grasper: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def repl(args: argparse.Namespace) -> int:
+    """`grasper repl`: SWI-Prolog's toplevel in-process, KB and helpers loaded."""
+    from grasper.kb import KnowledgeBase
+
+    kb = KnowledgeBase(args.kb)
+    records = json.loads(Path(args.records).read_text()) if args.records else None
+    kb.toplevel(records)
+    return 0
+
+
+def bench(args: argparse.Namespace) -> int:
+    """`grasper bench`: timings and learning figures, printed and written as JSON."""
+    from grasper.bench import run_bench
+
+    return run_bench(quick=args.quick, json_path=args.json, seed=args.seed)

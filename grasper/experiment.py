@@ -1,0 +1,264 @@
+"""The learning grasp loop (design.md section 1): `grasper trials` and `make demo`.
+
+One trial: park the arm, take a picture, perceive n-gons, explain ``grasp_object`` in
+Prolog (stored generalized plans first), execute the monitored plan through the RTX
+driver, check each expectation in Prolog, and on a violation build the qualitative
+tuning proof and persist what it posts.  On the simulated workcell the simulator's
+ground truth *scores* the trial afterwards; it is never fed to learning.
+
+The simulator is reached only here (the runner wires the pieces together); the planner
+side sees the image and the serial line, nothing else.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from grasper.calibration import CameraCalibration
+from grasper.errors import GrasperError
+from grasper.executor import Executor
+from grasper.kb import KnowledgeBase
+from grasper.perception import PerceptionError, perceive
+from grasper.records import TrialRecord, results_document, write_results
+from grasper.rtx.arm import RtxArm
+from grasper.viz.curve import plot_learning_curve, rolling_rate
+from grasper.viz.recording import TrialRecorder
+from grasper.viz.trial_view import log_trial
+
+__all__ = ["RunConfig", "RunResult", "run_trials"]
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, slots=True)
+class RunConfig:
+    """Options of `grasper trials` (design.md section 4)."""
+
+    trials: int = 20
+    seed: int = 1
+    kb_dir: Path = Path("kb")
+    fresh: bool = False
+    learn: bool = True
+    pieces: str = "train"
+    piece_size_mm: float = 60.0
+    clutter: str = "none"
+    json_path: Path | None = None
+    rerun_path: Path | None = None
+    port: str | None = None
+    images: Path | None = None
+    progress: bool = True
+    first_trial: int = 0
+
+    def __post_init__(self) -> None:
+        if self.trials < 1:
+            raise ValueError(f"`trials` must be >= 1, got {self.trials}")
+        if self.clutter not in ("none", "low", "high"):
+            raise ValueError(f"`clutter` must be none, low or high, got {self.clutter!r}")
+        if self.port is not None and self.images is None:
+            raise ValueError("a real arm (`port`) needs camera images (`images` folder)")
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        return {k: (str(v) if isinstance(v, Path) else v) for k, v in d.items()}
+
+
+@dataclass(slots=True)
+class RunResult:
+    """The records of a run and the paths it wrote."""
+
+    records: list[TrialRecord]
+    preferences_learned: int
+    document: dict[str, Any]
+    json_path: Path | None = None
+    curve_path: Path | None = None
+    rerun_path: Path | None = None
+
+
+class _ImageFolderCamera:
+    """A real camera stand-in: frames from a folder (a frame grabber writes into it)."""
+
+    def __init__(self, folder: Path) -> None:
+        import cv2
+
+        self._cv2 = cv2
+        self.frames = sorted(p for p in folder.iterdir() if p.suffix.lower() in (".png", ".pgm", ".jpg"))
+        if not self.frames:
+            raise PerceptionError(f"no camera images (.png/.pgm/.jpg) in {folder}")
+        self.i = 0
+
+    def capture(self) -> tuple[np.ndarray, CameraCalibration]:
+        path = self.frames[self.i % len(self.frames)]
+        self.i += 1
+        img = self._cv2.imread(str(path), self._cv2.IMREAD_GRAYSCALE)
+        if img is None:
+            raise PerceptionError(f"cannot read camera image {path}")
+        return img, CameraCalibration.nominal()
+
+
+@dataclass(slots=True)
+class _Rig:
+    """What a run drives: the arm, and on the simulated workcell the world and emulator."""
+
+    arm: RtxArm
+    camera: Any
+    world: Any = None
+    emulator: Any = None
+
+    def next_trial(self, index: int, first: int) -> None:
+        """A new scene in the same workcell; the emulator drives its new mechanism."""
+        if self.world is not None and index != first:
+            self.world.reset(index)
+            self.emulator.attach(self.world.backend)
+
+
+@contextmanager
+def _rig(cfg: RunConfig) -> Iterator[_Rig]:
+    """A real arm on `cfg.port` with an image folder, or the simulated workcell."""
+    if cfg.port is not None:
+        assert cfg.images is not None
+        with RtxArm.open(cfg.port) as arm:
+            arm.home()
+            yield _Rig(arm, _ImageFolderCamera(cfg.images))
+        return
+    from grasper.rtx.emulator import RtxEmulator
+    from grasper.sim import Workcell, load_pieces
+    from grasper.sim.camera import OverheadCamera
+
+    pieces: Any = cfg.pieces if cfg.pieces in ("train", "heldout") else load_pieces(cfg.pieces, size_mm=cfg.piece_size_mm)
+    world = Workcell(cfg.seed, pieces=pieces, clutter=cfg.clutter, trial=cfg.first_trial)
+    camera = OverheadCamera(cfg.seed)
+    with RtxEmulator(world.backend) as emulator:
+        # deterministic emulator clock: no wall-clock spacing needed between commands
+        with RtxArm.open(emulator.port, spacing_s=0.0) as arm:
+            arm.home()
+            yield _Rig(arm, _SimCamera(camera, world), world, emulator)
+
+
+class _SimCamera:
+    def __init__(self, camera: Any, world: Any) -> None:
+        self.camera, self.world = camera, world
+
+    def capture(self) -> tuple[np.ndarray, CameraCalibration]:
+        return self.camera.capture(self.world.piece_outlines_mm())
+
+
+def _ms(t0: float) -> float:
+    return 1000.0 * (time.perf_counter() - t0)
+
+
+def _one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase, rig: _Rig,
+               recorder: TrialRecorder | None) -> TrialRecord:
+    t_start = time.perf_counter()
+    timings: dict[str, float] = {}
+    rig.next_trial(index, cfg.first_trial)
+    arm, world, camera = rig.arm, rig.world, rig.camera
+    arm.park()
+    piece = world.target_name if world is not None else f"frame{index}"
+    scene = {"pieces": list(world.piece_names), "clutter": cfg.clutter} if world is not None else {}
+    record = TrialRecord(index=index, piece=piece, scene=scene, success=False, outcome="")
+
+    t0 = time.perf_counter()
+    image, calibration = camera.capture()
+    seen = perceive(image, calibration)
+    timings["perception"] = _ms(t0)
+    if seen.outcome != "ok":
+        record.refused, record.outcome = f"perception: {seen.outcome}", f"refused ({seen.outcome})"
+        record.timings_ms = timings | {"total": _ms(t_start)}
+        return record
+
+    t0 = time.perf_counter()
+    kb.assert_scene(seen.objects, seen.target, arm.opening_mm)
+    try:
+        plan = kb.plan(seen.target)
+    except GrasperError as err:
+        timings["explanation"] = _ms(t0)
+        timings["planning"] = timings["perception"] + timings["explanation"]
+        record.refused, record.outcome = str(err), "refused (no grasp in the model)"
+        record.timings_ms = timings | {"total": _ms(t_start)}
+        return record
+    timings["explanation"] = _ms(t0)
+    timings["planning"] = timings["perception"] + timings["explanation"]
+    record.params = dict(plan.params)
+    record.plan = [{"operator": op.name, "args": dict(op.args),
+                    "monitor": None if op.monitor is None else asdict(op.monitor)} for op in plan.operators]
+    record.from_stored_plan, record.proof_nodes, record.proof_depth = (
+        plan.from_stored_plan, plan.proof_nodes, plan.proof_depth)
+
+    executor = Executor(arm, kb)
+    t0 = time.perf_counter()
+    execution = executor.execute(plan)
+    timings["execution"] = _ms(t0)
+    record.readings = [{"step": s.step, "operator": s.operator, "readings": s.readings} for s in execution.steps]
+    record.violation = execution.violation
+
+    refinement = None
+    if execution.violation is not None and cfg.learn:
+        t0 = time.perf_counter()
+        v = execution.violation
+        refinement = kb.refine(plan, v.step, v.readings, f"t{index}")
+        timings["tuning"] = _ms(t0)
+        record.tuned = [{"parameter": p, "direction": d} for p, d in refinement.tuned]
+        record.preferences_posted = list(refinement.preferences)
+        record.tuning_proof_id = refinement.tuning_id
+
+    if world is not None:
+        outcome = world.score()
+        record.success, record.outcome = outcome.success, outcome.reason
+    else:  # a real arm: only the monitors can tell
+        record.success = execution.violation is None
+        record.outcome = "no expectation violated" if record.success else "expectation violated"
+    executor.finish()
+    timings["total"] = _ms(t_start)
+    record.timings_ms = timings
+    if recorder is not None:
+        log_trial(recorder, record, image=image, calibration=calibration, objects=seen.objects,
+                  plan=plan, execution=execution, refinement=refinement, kb=kb)
+    return record
+
+
+def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None = None) -> RunResult:
+    """Run `cfg.trials` trials and write the JSON, the curve and the rerun file asked for."""
+    kb = KnowledgeBase(cfg.kb_dir, fresh=cfg.fresh)
+    recorder = TrialRecorder(cfg.rerun_path) if cfg.rerun_path is not None else None
+    records: list[TrialRecord] = []
+    prefs_before = len(kb.preferences())
+    progress = _progress(cfg)
+    try:
+        with _rig(cfg) as rig:
+            for index in range(cfg.first_trial, cfg.first_trial + cfg.trials):
+                record = _one_trial(index, cfg, kb, rig, recorder)
+                records.append(record)
+                if recorder is not None:
+                    rate = rolling_rate([r.success for r in records])[-1]
+                    recorder.log_outcome(index, record.success, rate,
+                                         f"trial {index} {record.piece}: {record.outcome}")
+                if on_trial is not None:
+                    on_trial(record)
+                progress.update(1)
+                progress.set_postfix_str(f"success {sum(r.success for r in records)}/{len(records)}")
+    finally:
+        progress.close()
+        if recorder is not None:
+            recorder.close()
+    learned = len(kb.preferences()) - prefs_before
+    doc = results_document(cfg.to_json(), records, learned)
+    result = RunResult(records, learned, doc, rerun_path=cfg.rerun_path)
+    if cfg.json_path is not None:
+        result.json_path = write_results(cfg.json_path, doc)
+        result.curve_path = plot_learning_curve(records, cfg.json_path.with_suffix(".png"))
+    return result
+
+
+def _progress(cfg: RunConfig) -> Any:
+    from tqdm import tqdm
+
+    return tqdm(total=cfg.trials, disable=not cfg.progress, unit="trial", desc="grasp trials",
+                dynamic_ncols=True)
