@@ -304,6 +304,33 @@ class KnowledgeBase:
             breakpoints=tuple((str(e), float(x), float(q)) for e, x, q in d["breakpoints"]),
         )
 
+    def toplevel(self, records: Mapping[str, Any] | None = None) -> None:
+        """Run SWI-Prolog's interactive toplevel in this process (``grasper repl``).
+
+        ``records`` is a ``--json`` results document; its trials become
+        ``grasper_toplevel:trial_record/5`` facts for the ``trials/0`` shortcut.
+        """
+        for t in (records or {}).get("trials", []):
+            v = t.get("violation")
+            tuned = [f"{x['parameter']}:{x['direction']}" for x in t.get("tuned", [])]
+            _call("assertz(grasper_toplevel:trial_record(I, P, S, V, T))",
+                  {"I": int(t["index"]), "P": str(t["piece"]), "S": "true" if t["success"] else "false",
+                   "V": "none" if v is None else str(v["expectation"]), "T": tuned})
+        _call("use_module(grasper_prolog(toplevel)), help_grasper")
+        janus.query_once("prolog")
+
     def rules_text(self, param: str) -> str:
         """The current parameter rules of ``param`` as Prolog text."""
         return str(_call("grasper_bridge:kb_rules(P, T)", {"P": param})["T"])
+
+
+def reasoning_bench(scenes: int = 30) -> dict[str, Any]:
+    """Prolog-side figures (prolog/bench.pl): proof sizes, full vs stored plan, tuning ms.
+
+    It resets the loaded theory's parameters and stored plans: run it in a process of
+    its own after opening a throw-away :class:`KnowledgeBase`.
+    """
+    _ensure_prolog_loaded()
+    janus.consult(str(_REPO / "prolog" / "bench.pl"))
+    r = _call("grasper_bench:bench([scenes(N)], R)", {"N": int(scenes)})["R"]
+    return {str(k): v for k, v in r.items()}

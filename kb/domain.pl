@@ -52,7 +52,7 @@ wide along the faces (finger_parallel_width).
 
 monitor_force_limit(30).                % zed CURRENT_FORCE during descent, drive units
 finger_overlap_limit_mm(0.0).           % object may reach this far past a pad's inner face
-max_face_angle_deg(20.0).               % faces further from parallel are not a grasp pair
+max_face_angle_deg(60.0).               % faces further from parallel are not a grasp pair
 min_face_overlap_mm(5.0).               % faces must overlap this much along the faces
 surround_tolerance_mm(2.0).             % vertices may lie this far outside the face lines
 safe_height_mm(40.0).                   % finger-tip height for moves above the pieces
@@ -169,7 +169,7 @@ rule(grasp_operators, grasp_operators(G, O, F1, F2, Ang, X, Y, A, Sep, W),
                         no_gripper_collision(G, X, Y, A, W, O))),
        operator(close, [],
                 monitor([opening], near(opening, Sep, CT), stalled(gripper),
-                        fingers_surround_object(O, X, Y, A, Sep, W))),
+                        stable_grasp(O, F1, F2, Ang))),
        operator(lift, [z_mm=Zl],
                 monitor([opening_change], le(opening_change, HL),
                         ge(position(zed), Zl), stable_grasp(O, F1, F2, Ang))),

@@ -18,3 +18,4 @@
 :- use_module(grasper_prolog(store), []).
 :- use_module(grasper_prolog(repl), []).
 :- use_module(grasper_prolog(bridge), []).
+:- use_module(grasper_prolog(toplevel), []).

@@ -46,8 +46,14 @@ run :-
     Timeout = Summary.get(timeout, 0),
     Passed = Summary.get(passed, 0),
     Bad is Failed + Timeout,
+    statistics(errors, LoadErrors),
     format(user_error, "plunit: ~d passed, ~d failed~n", [Passed, Bad]),
-    (   Bad =:= 0 -> halt(0) ; halt(1) ).
+    (   LoadErrors > 0
+    ->  format(user_error, "plunit: ~d errors while loading or running (see above)~n",
+               [LoadErrors])
+    ;   true
+    ),
+    (   Bad =:= 0, LoadErrors =:= 0 -> halt(0) ; halt(1) ).
 
 load_test_file_(File) :-
     format(user_error, "plunit: loading ~w~n", [File]),

@@ -1,0 +1,59 @@
+"""`grasper explain`: perceive one seeded scene, plan it, and say what was chosen and why."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from grasper.errors import PlanningError
+from grasper.kb import KnowledgeBase
+from grasper.perception import perceive
+from grasper.workcell import GRIPPER_MAX_OPENING_MM
+
+__all__ = ["explain_scene"]
+
+
+def explain_scene(*, seed: int, trial: int, kb_dir: Path, pieces: str = "train", clutter: str = "none",
+                  piece_size_mm: float = 60.0) -> str:
+    """The explanation report of scene `trial` of workcell `seed` (nothing is executed)."""
+    from grasper.sim import Workcell, load_pieces
+    from grasper.sim.camera import OverheadCamera
+
+    pool = pieces if pieces in ("train", "heldout") else load_pieces(pieces, size_mm=piece_size_mm)
+    world = Workcell(seed, pieces=pool, clutter=clutter, trial=trial)
+    image, calibration = OverheadCamera(seed).capture(world.piece_outlines_mm())
+    seen = perceive(image, calibration)
+    out = [f"scene: workcell seed {seed}, trial {trial}, pieces {', '.join(world.piece_names)} "
+           f"(target {world.target_name}), clutter {clutter}"]
+    for o in seen.objects:
+        out.append(f"  {o.name}: {o.n}-gon, approximation error {o.hausdorff_mm:.2f} mm, area {o.area_mm2:.0f} mm^2")
+    if seen.outcome != "ok":
+        out.append(f"perception outcome: {seen.outcome} (no plan)")
+        return "\n".join(out)
+    kb = KnowledgeBase(kb_dir)
+    kb.assert_scene(seen.objects, seen.target, GRIPPER_MAX_OPENING_MM)
+    try:
+        plan = kb.plan(seen.target)
+    except PlanningError as err:
+        out.append(f"no plan: {err}")
+        return "\n".join(out)
+    out.append("")
+    out.append(f"plan for {plan.target} ({'stored generalized plan' if plan.from_stored_plan else 'full proof'}, "
+               f"{plan.proof_nodes} nodes, depth {plan.proof_depth}):")
+    for k, v in plan.params.items():
+        out.append(f"  {k} = {v:.2f}" if isinstance(v, float) else f"  {k} = {v}")
+    out.append("")
+    out.append("operators and monitors:")
+    for op in plan.operators:
+        args = ", ".join(f"{k}={v:.1f}" for k, v in op.args.items())
+        out.append(f"  {op.name}({args})")
+        if op.monitor is not None:
+            m = op.monitor
+            out.append(f"      expect {m.expectation}; until {m.termination}; because {m.justification}")
+    out.append("")
+    out.append("why these parameter values (current rules):")
+    for param in ("opening_width", "grasp_faces"):
+        out.append(kb.rules_text(param))
+    out.append("")
+    out.append("explanation:")
+    out.append(plan.proof_text)
+    return "\n".join(out)
