@@ -133,11 +133,11 @@ rule(no_gripper_collision_neighbours,
        sum(H, T, Outer),
        le(Outer, Radius)
      ]).
-rule(secure_grasp, secure_grasp(_G, O, F1, F2, Ang, X, Y, A, Sep, W),
-     [ fingers_surround_object(O, X, Y, A, Sep, W),
+rule(secure_grasp, secure_grasp(G, O, F1, F2, Ang, X, Y, A, Sep, W),
+     [ fingers_surround_object(G, O, X, Y, A, Sep, W),
        stable_grasp(O, F1, F2, Ang)
      ]).
-rule(fingers_surround_object, fingers_surround_object(O, X, Y, A, Sep, W),
+rule(fingers_surround_object, fingers_surround_object(G, O, X, Y, A, Sep, W),
      [ surround_tolerance_mm(Tol),
        sum(W, Tol, Reach),
        le(Sep, Reach),
@@ -145,13 +145,33 @@ rule(fingers_surround_object, fingers_surround_object(O, X, Y, A, Sep, W),
        half(Sep, HalfSep),
        sum(HalfSep, Tol, Hi),
        neg(Hi, Lo),
-       all(vertex(O, _, VX, VY), vertex_between_faces(VX, VY, X, Y, C, S, Lo, Hi))
+       finger_parallel_width(G, B),
+       half(B, Band),
+       all(vertex(O, _, VX, VY),
+           vertex_between_faces(VX, VY, X, Y, C, S, Lo, Hi, Band))
      ]).
-rule(vertex_between_faces, vertex_between_faces(VX, VY, X, Y, C, S, Lo, Hi),
-     [ along_closing_axis(VX, VY, X, Y, C, S, U), le(Lo, U), le(U, Hi) ]).
+% Only the vertices the pads can touch matter: those within the pads' band
+% (half the pad width either side of the closing axis) must lie between the
+% faces; the others are left or right of the pads.
+rule(vertex_left_of_pads,
+     vertex_between_faces(VX, VY, X, Y, C, S, _Lo, _Hi, Band),
+     [ across_closing_axis(VX, VY, X, Y, C, S, V), ge(V, Band) ]).
+rule(vertex_right_of_pads,
+     vertex_between_faces(VX, VY, X, Y, C, S, _Lo, _Hi, Band),
+     [ across_closing_axis(VX, VY, X, Y, C, S, V), neg(Band, NBand),
+       le(V, NBand) ]).
+rule(vertex_within_pads,
+     vertex_between_faces(VX, VY, X, Y, C, S, Lo, Hi, Band),
+     [ across_closing_axis(VX, VY, X, Y, C, S, V), neg(Band, NBand),
+       lt(NBand, V), lt(V, Band),
+       along_closing_axis(VX, VY, X, Y, C, S, U), le(Lo, U), le(U, Hi) ]).
 rule(along_closing_axis, along_closing_axis(VX, VY, X, Y, C, S, U),
      [ dif(VX, X, DX), dif(VY, Y, DY), times(DX, C, PX), times(DY, S, PY),
        sum(PX, PY, U)
+     ]).
+rule(across_closing_axis, across_closing_axis(VX, VY, X, Y, C, S, V),
+     [ dif(VX, X, DX), dif(VY, Y, DY), times(DY, C, PY), times(DX, S, PX),
+       dif(PY, PX, V)
      ]).
 rule(stable_grasp, stable_grasp(O, F1, F2, Ang),
      [ max_face_angle_deg(MaxAng), lt(Ang, MaxAng),
