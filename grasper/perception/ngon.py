@@ -34,8 +34,6 @@ from grasper.perception.geometry import (
     ccw,
     directed_error_mm,
     edge_error_mm,
-    seg_dist,
-    stretch_deviation,
 )
 
 __all__ = ["NgonFit", "fit_ngon", "best_ngon"]
@@ -83,12 +81,35 @@ def _working_subset(contour: npt.NDArray[np.float64]) -> npt.NDArray[np.intp]:
     return np.union1d(regular, near)
 
 
-def _reach(pts: npt.NDArray[np.float64], limit_mm: float) -> npt.NDArray[np.intp]:
+def _ring(pts: npt.NDArray[np.float64]) -> npt.NDArray[np.complex128]:
+    """The points as complex numbers ``x + iy``, twice round, (2m,): a chord from any
+    point ``a < m`` over ``l <= m`` points is then a plain slice ``a..a+l``."""
+    z = pts[:, 0] + 1j * pts[:, 1]
+    return np.concatenate([z, z])
+
+
+def _deviation(
+    ring: npt.NDArray[np.complex128], starts: npt.NDArray[np.intp], lengths: npt.NDArray[np.intp]
+) -> npt.NDArray[np.float64]:
+    """Largest distance of each stretch ``starts..starts+lengths`` (cyclic) from its
+    chord, (K,) mm: :func:`~grasper.perception.geometry.stretch_deviation` without the
+    monotonicity flag, in complex arithmetic to keep the numpy calls few."""
+    m = len(ring) // 2
+    starts = starts % m
+    offs = np.minimum(np.arange(int(lengths.max()) + 1)[None, :], lengths[:, None])
+    p = ring[starts[:, None] + offs]  # past its end a row repeats the end point
+    ap = p - p[:, :1]
+    ab = ap[np.arange(len(starts)), lengths][:, None]
+    t = (ap * ab.conjugate()).real / np.maximum(ab.real**2 + ab.imag**2, 1e-18)
+    t = np.minimum(np.maximum(t, 0.0), 1.0)  # np.clip costs more on small arrays
+    return np.abs(ap - t * ab).max(axis=1)
+
+
+def _reach(ring: npt.NDArray[np.complex128], limit_mm: float) -> npt.NDArray[np.intp]:
     """For each working point a, the largest l such that pts a..a+l lie within
     ``limit_mm`` of the chord a -> a+l (found by doubling, then bisection, vectorised
     over a; assumes a chord valid to a point is valid to every point before it)."""
-    m = len(pts)
-    starts = np.arange(m)
+    m = len(ring) // 2
     lo = np.ones(m, dtype=np.intp)  # known valid
     hi = np.full(m, m, dtype=np.intp)  # known invalid (m: never reached)
     ell = 2
@@ -96,8 +117,7 @@ def _reach(pts: npt.NDArray[np.float64], limit_mm: float) -> npt.NDArray[np.intp
         open_ = np.flatnonzero(hi == m)
         if len(open_) == 0:
             break
-        d, _ = stretch_deviation(pts, starts[open_], np.full(len(open_), ell))
-        ok = d <= limit_mm
+        ok = _deviation(ring, open_, np.full(len(open_), ell)) <= limit_mm
         lo[open_[ok]] = ell
         hi[open_[~ok]] = ell
         ell *= 2
@@ -105,78 +125,71 @@ def _reach(pts: npt.NDArray[np.float64], limit_mm: float) -> npt.NDArray[np.intp
     todo = np.flatnonzero(hi - lo > 1)
     while len(todo):
         mid = (lo[todo] + hi[todo]) // 2
-        d, _ = stretch_deviation(pts, starts[todo], mid)
-        ok = d <= limit_mm
+        ok = _deviation(ring, todo, mid) <= limit_mm
         lo[todo[ok]] = mid[ok]
         hi[todo[~ok]] = mid[~ok]
         todo = todo[hi[todo] - lo[todo] > 1]
     return np.minimum(lo, m - 1)
 
 
-def _walk(reach: list[int], start: int) -> list[int]:
-    """Greedy polygon from ``start``: each vertex as far along as its chord allows."""
+def _walks(reach: npt.NDArray[np.intp]) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    """The greedy walk from every start point at once: from each vertex the next is as
+    far along as its chord allows, until the start is in reach.  Returns the vertices
+    (m, longest) (row s: walk from s, padded with its last vertex) and the counts (m,)."""
     m = len(reach)
-    idx, done = [start], 0
-    while m - done > reach[(start + done) % m]:
-        done += reach[(start + done) % m]
-        idx.append((start + done) % m)
-    return idx
+    done = np.zeros(m, dtype=np.intp)
+    at = [np.arange(m)]
+    going = m > reach
+    while np.any(going):
+        done = np.where(going, done + reach[at[-1]], done)
+        at.append((at[0] + done) % m)
+        going &= m - done > reach[at[-1]]
+    vertices = np.stack(at, axis=1)
+    return vertices, np.count_nonzero(np.diff(vertices, axis=1), axis=1) + 1
 
 
 def _shortest_walks(reach: npt.NDArray[np.intp]) -> list[list[int]]:
     """The greedy walks with the fewest vertices (>= 3) over all start points."""
-    steps = [int(r) for r in reach]
-    best: list[list[int]] = []
-    for start in range(len(steps)):
-        idx = _walk(steps, start)
-        if len(idx) < 3:
-            continue
-        if not best or len(idx) < len(best[0]):
-            best = [idx]
-        elif len(idx) == len(best[0]):
-            best.append(idx)
-    return best
+    vertices, counts = _walks(reach)
+    usable = np.flatnonzero(counts >= 3)
+    if len(usable) == 0:
+        return []
+    fewest = int(counts[usable].min())
+    return vertices[usable[counts[usable] == fewest], :fewest].tolist()
 
 
-def _chord_error(pts: npt.NDArray[np.float64], walks: list[list[int]]) -> npt.NDArray[np.float64]:
+def _chord_error(ring: npt.NDArray[np.complex128], walks: list[list[int]]) -> npt.NDArray[np.float64]:
     """Each walk's largest stretch-from-chord deviation on the working points, (W,) mm."""
-    m = len(pts)
+    m = len(ring) // 2
     starts = np.asarray(walks, dtype=np.intp)
     lengths = (np.roll(starts, -1, axis=1) - starts) % m
     lengths[lengths == 0] = m
-    d, _ = stretch_deviation(pts, starts.ravel(), lengths.ravel())
-    return d.reshape(starts.shape).max(axis=1)
+    return _deviation(ring, starts.ravel(), lengths.ravel()).reshape(starts.shape).max(axis=1)
 
 
-def _settle_some(pts: npt.NDArray[np.float64], idx: npt.NDArray[np.intp], ks: npt.NDArray[np.intp]) -> bool:
+_SHIFTS = np.arange(-_SETTLE_WINDOW, _SETTLE_WINDOW + 1)  # a vertex's candidate moves
+
+
+def _settle_some(ring: npt.NDArray[np.complex128], idx: npt.NDArray[np.intp], ks: npt.NDArray[np.intp]) -> bool:
     """Move vertices ``ks`` (no two adjacent) in place, each within ``_SETTLE_WINDOW``
     points and between its neighbours, to minimise the worse deviation of its two edges'
     stretches; returns whether any moved."""
-    m, n = len(pts), len(idx)
+    m, n = len(ring) // 2, len(idx)
     a, c0, b = idx[(ks - 1) % n], idx[ks], idx[(ks + 1) % n]
-    lens = (b - a) % m + 1
-    offs = np.arange(int(lens.max()))
-    span = (a[:, None] + offs[None, :]) % m
-    valid = offs[None, :] < lens[:, None]
-    p = pts[span]
-    cand = ((c0 - a) % m)[:, None] + np.arange(-_SETTLE_WINDOW, _SETTLE_WINDOW + 1)[None, :]
-    cand_ok = (cand >= 1) & (cand <= lens[:, None] - 2)
-    cand = np.clip(cand, 0, len(offs) - 1)
-    c_pts = np.take_along_axis(p, cand[..., None], axis=1)
-    ends = np.take_along_axis(p, (lens - 1)[:, None, None], axis=1)
-    d1 = seg_dist(p[:, None, :, :], p[:, None, None, 0, :], c_pts[:, :, None, :])
-    d2 = seg_dist(p[:, None, :, :], c_pts[:, :, None, :], ends[:, :, None, :])
-    j = offs[None, None, :]
-    left = np.where((j <= cand[:, :, None]) & valid[:, None, :], d1, 0.0).max(axis=2)
-    right = np.where((j >= cand[:, :, None]) & valid[:, None, :], d2, 0.0).max(axis=2)
-    worse = np.where(cand_ok, np.maximum(left, right), np.inf)
-    best = np.take_along_axis(cand, np.argmin(worse, axis=1)[:, None], axis=1)[:, 0]
-    new = span[np.arange(len(ks)), best]
+    span = ((b - a) % m)[:, None]
+    left = ((c0 - a) % m)[:, None] + _SHIFTS[None, :]  # stretch a -> candidate
+    ok = (left >= 1) & (left <= span - 1)
+    left = np.where(ok, left, 1)
+    right = span - left  # stretch candidate -> b
+    starts = np.concatenate([np.broadcast_to(a[:, None], left.shape), a[:, None] + left]).ravel()
+    d = _deviation(ring, starts, np.concatenate([left, right]).ravel()).reshape(2, *left.shape)
+    worse = np.where(ok, np.maximum(d[0], d[1]), np.inf)
+    new = (a + left[np.arange(len(ks)), np.argmin(worse, axis=1)]) % m
     idx[ks] = new
     return bool(np.any(new != c0))
 
 
-def _settle(pts: npt.NDArray[np.float64], idx: list[int]) -> list[int]:
+def _settle(ring: npt.NDArray[np.complex128], idx: list[int]) -> list[int]:
     """Minimax coordinate descent on the vertices (alternate vertices at once): greedy
     walks push vertices as far along as allowed; this brings them back to the corners."""
     arr = np.asarray(idx, dtype=np.intp)
@@ -185,7 +198,7 @@ def _settle(pts: npt.NDArray[np.float64], idx: list[int]) -> list[int]:
         colour[-1] = 2  # odd n: the last vertex neighbours vertex 0
     groups = [np.flatnonzero(colour == c) for c in range(3) if np.any(colour == c)]
     for _ in range(_SETTLE_PASSES):
-        if not any([_settle_some(pts, arr, g) for g in groups]):  # noqa: C419 - run every group
+        if not any([_settle_some(ring, arr, g) for g in groups]):  # noqa: C419 - run every group
             break
     return sorted(int(i) for i in arr)
 
@@ -198,10 +211,10 @@ def _fewer(
     rest; keep going while the result stays within the limit.  Greedy walks can spend a
     vertex more than needed where the contour wiggles."""
     pos = {int(w): k for k, w in enumerate(work)}
-    pts = contour[work]
+    ring = _ring(contour[work])
     idx = [pos[i] for i in best]
     while len(idx) > 3:
-        trial = _settle(pts, _without_cheapest(pts, idx))
+        trial = _settle(ring, _without_cheapest(ring, idx))
         full = sorted(int(i) for i in work[trial])
         trial_err = _error(contour, full)
         if trial_err > limit_mm:
@@ -210,12 +223,11 @@ def _fewer(
     return best, err
 
 
-def _without_cheapest(pts: npt.NDArray[np.float64], idx: list[int]) -> list[int]:
+def _without_cheapest(ring: npt.NDArray[np.complex128], idx: list[int]) -> list[int]:
     """The polygon minus the vertex whose removal bridges the least deviating stretch."""
-    n, m = len(idx), len(pts)
-    starts = np.asarray([idx[k - 1] for k in range(n)], dtype=np.intp)
-    ends = np.asarray([idx[(k + 1) % n] for k in range(n)], dtype=np.intp)
-    d, _ = stretch_deviation(pts, starts, (ends - starts) % m)
+    arr = np.asarray(idx, dtype=np.intp)
+    starts = np.roll(arr, 1)
+    d = _deviation(ring, starts, (np.roll(arr, -1) - starts) % (len(ring) // 2))
     drop = int(np.argmin(d))
     return [i for k, i in enumerate(idx) if k != drop]
 
@@ -240,11 +252,11 @@ def _best_of(
     Walks are ranked by their chord error on the working points; the best
     ``_MAX_SCORED`` are measured on the full contour."""
     walks = walks[:: max(1, len(walks) // _MAX_RANKED)]
-    order = np.argsort(_chord_error(contour[work], walks), kind="stable")[:_MAX_SCORED]
+    ring = _ring(contour[work])
+    order = np.argsort(_chord_error(ring, walks), kind="stable")[:_MAX_SCORED]
     scored = []
-    pts = contour[work]
     for k in order:
-        for cand in (walks[int(k)], _settle(pts, walks[int(k)])):
+        for cand in (walks[int(k)], _settle(ring, walks[int(k)])):
             full = sorted(int(i) for i in work[cand])
             scored.append((_error(contour, full), full))
     err, best = min(scored)
@@ -264,15 +276,16 @@ def best_ngon(contour_mm: npt.ArrayLike, n: int) -> npt.NDArray[np.float64]:
     pts = contour[work]
     if not 3 <= n <= len(pts):
         raise ValueError(f"n must be in 3..{len(pts)}, got {n}")
+    ring = _ring(pts)
     lo, hi = 0.0, float(np.ptp(pts, axis=0).max())  # bisect the tolerance on n
     for _ in range(30):
         mid = 0.5 * (lo + hi)
-        walks = _shortest_walks(_reach(pts, mid))
+        walks = _shortest_walks(_reach(ring, mid))
         if walks and len(walks[0]) <= n:
             hi = mid
         else:
             lo = mid
-    best, _ = _best_of(contour, work, _shortest_walks(_reach(pts, hi)))
+    best, _ = _best_of(contour, work, _shortest_walks(_reach(ring, hi)))
     return ccw(contour[best])
 
 
@@ -296,9 +309,10 @@ def fit_ngon(contour_mm: npt.ArrayLike, limit_mm: float) -> NgonFit:
         raise ValueError(f"limit_mm must be positive, got {limit_mm!r}")
     contour = _checked(contour_mm)
     work = _working_subset(contour)
+    ring = _ring(contour[work])
     tol, at_least = limit_mm, 3
     for _ in range(_RETRIES):
-        walks = _shortest_walks(_reach(contour[work], tol))
+        walks = _shortest_walks(_reach(ring, tol))
         if not walks:
             break
         if len(walks[0]) >= at_least:
