@@ -50,9 +50,9 @@ def test_a_violation_produces_a_tuning_proof_and_a_persisted_preference(run) -> 
 
 def test_reloading_the_kb_gives_the_same_choice(run) -> None:  # type: ignore[no-untyped-def]
     cfg, _ = run
+    from grasper.perception import perceive
     from grasper.sim import Workcell
     from grasper.sim.camera import OverheadCamera
-    from grasper.perception import perceive
 
     world = Workcell(SEED, trial=TRIALS)
     seen = perceive(*OverheadCamera(SEED).capture(world.piece_outlines_mm()))
@@ -62,7 +62,7 @@ def test_reloading_the_kb_gives_the_same_choice(run) -> None:  # type: ignore[no
     again = KnowledgeBase(cfg.kb_dir)  # reads learned.pl from disk again
     again.assert_scene(seen.objects, seen.target, 0.0)
     after = again.plan(seen.target).params
-    assert after == pytest.approx(before) if all(isinstance(v, float) for v in before.values()) else after == before
+    assert after == before  # same scene, same learned rules: the same choice, exactly
 
 
 def test_the_json_validates_and_matches_the_records(run) -> None:  # type: ignore[no-untyped-def]
