@@ -165,6 +165,17 @@ test(unstable_grasp_prefers_more_parallel_faces, [setup(reset_)]) :-
     faces_(Id2, Pair2, Ang2),
     assertion(Pair2 == f2-f4), assertion(Ang2 < 1.0e-6).
 
+test(squeeze_out_while_closing_also_prefers_more_parallel_faces,
+     [setup(reset_)]) :-
+    wedge_scene_,
+    plan_(Id, _, _),
+    faces_(Id, f1-f3, _),
+    grasper_plan:refine_step(Id, 3, [opening-0.5], trial_close,
+                             refinement(_, Tuning, _), _),
+    Tuning = tuning(Target, _, Tuned, _),
+    assertion(Target = stable_grasp(_, _, _, _)),
+    assertion(Tuned == [grasp_faces-decrease]).
+
 test(hold_within_limit_is_not_a_violation, [setup(reset_), true(Ok == true)]) :-
     wedge_scene_,
     plan_(Id, _, _),
