@@ -32,6 +32,7 @@ from grasper.rtx.arm import RtxArm
 from grasper.viz.curve import plot_learning_curve, rolling_rate
 from grasper.viz.recording import TrialRecorder
 from grasper.viz.trial_view import log_trial
+from grasper.workcell import GRIPPER_MAX_OPENING_MM, SAFE_HEIGHT_MM
 
 __all__ = ["RunConfig", "RunResult", "run_trials"]
 
@@ -175,7 +176,8 @@ def _one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase, rig: _Rig,
         return record
 
     t0 = time.perf_counter()
-    kb.assert_scene(seen.objects, seen.target, arm.opening_mm)
+    # the encoder reading is an external data approximation: keep it in the physical range
+    kb.assert_scene(seen.objects, seen.target, min(max(arm.opening_mm, 0.0), GRIPPER_MAX_OPENING_MM))
     try:
         plan = kb.plan(seen.target)
     except GrasperError as err:
@@ -224,6 +226,16 @@ def _one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase, rig: _Rig,
     return record
 
 
+def _recover(arm: RtxArm) -> None:
+    """After an error inside a trial: rise, open and park, so the next trial can start."""
+    try:
+        arm.lift(SAFE_HEIGHT_MM)
+        arm.open_to(GRIPPER_MAX_OPENING_MM)
+        arm.park()
+    except GrasperError as err:
+        logger.warning("could not bring the arm back to park: %s", err)
+
+
 def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None = None) -> RunResult:
     """Run `cfg.trials` trials and write the JSON, the curve and the rerun file asked for."""
     kb = KnowledgeBase(cfg.kb_dir, fresh=cfg.fresh)
@@ -234,7 +246,13 @@ def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None
     try:
         with _rig(cfg) as rig:
             for index in range(cfg.first_trial, cfg.first_trial + cfg.trials):
-                record = _one_trial(index, cfg, kb, rig, recorder)
+                try:
+                    record = _one_trial(index, cfg, kb, rig, recorder)
+                except GrasperError as err:  # e.g. a target out of reach: record it, go on
+                    logger.warning("trial %d: %s", index, err)
+                    record = TrialRecord(index=index, piece=getattr(rig.world, "target_name", f"frame{index}"),
+                                         scene={}, success=False, outcome=f"error: {err}", refused=str(err))
+                    _recover(rig.arm)
                 records.append(record)
                 if recorder is not None:
                     rate = rolling_rate([r.success for r in records])[-1]
