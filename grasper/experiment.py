@@ -34,7 +34,7 @@ from grasper.viz.recording import TrialRecorder
 from grasper.viz.trial_view import log_trial
 from grasper.workcell import GRIPPER_MAX_OPENING_MM, SAFE_HEIGHT_MM
 
-__all__ = ["RunConfig", "RunResult", "run_trials"]
+__all__ = ["RunConfig", "RunResult", "run_trials", "Picture", "simulated_picture"]
 
 logger = logging.getLogger(__name__)
 
@@ -130,10 +130,10 @@ def _rig(cfg: RunConfig) -> Iterator[_Rig]:
             yield _Rig(arm, _ImageFolderCamera(cfg.images))
         return
     from grasper.rtx.emulator import RtxEmulator
-    from grasper.sim import Workcell, load_pieces
+    from grasper.sim import Workcell
     from grasper.sim.camera import OverheadCamera
 
-    pieces: Any = cfg.pieces if cfg.pieces in ("train", "heldout") else load_pieces(cfg.pieces, size_mm=cfg.piece_size_mm)
+    pieces = _piece_pool(cfg.pieces, cfg.piece_size_mm)
     world = Workcell(cfg.seed, pieces=pieces, clutter=cfg.clutter, trial=cfg.first_trial)
     camera = OverheadCamera(cfg.seed)
     with RtxEmulator(world.backend) as emulator:
@@ -149,6 +149,33 @@ class _SimCamera:
 
     def capture(self) -> tuple[np.ndarray, CameraCalibration]:
         return self.camera.capture(self.world.piece_outlines_mm())
+
+
+@dataclass(frozen=True, slots=True)
+class Picture:
+    """One camera picture of a simulated scene, with what the scene was (for reports)."""
+
+    image: np.ndarray
+    calibration: CameraCalibration
+    piece_names: tuple[str, ...]
+    target_name: str
+
+
+def _piece_pool(pieces: str, piece_size_mm: float) -> Any:
+    from grasper.sim import load_pieces
+
+    return pieces if pieces in ("train", "heldout") else load_pieces(pieces, size_mm=piece_size_mm)
+
+
+def simulated_picture(*, seed: int, trial: int, pieces: str = "train", clutter: str = "none",
+                      piece_size_mm: float = 60.0) -> Picture:
+    """The overhead picture of scene `trial` of simulated workcell `seed` (nothing moves)."""
+    from grasper.sim import Workcell
+    from grasper.sim.camera import OverheadCamera
+
+    world = Workcell(seed, pieces=_piece_pool(pieces, piece_size_mm), clutter=clutter, trial=trial)
+    image, calibration = OverheadCamera(seed).capture(world.piece_outlines_mm())
+    return Picture(image, calibration, tuple(world.piece_names), world.target_name)
 
 
 def _ms(t0: float) -> float:

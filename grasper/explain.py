@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from grasper.errors import PlanningError
+from grasper.experiment import simulated_picture
 from grasper.kb import KnowledgeBase
 from grasper.perception import perceive
 from grasper.workcell import GRIPPER_MAX_OPENING_MM
@@ -15,15 +16,10 @@ __all__ = ["explain_scene"]
 def explain_scene(*, seed: int, trial: int, kb_dir: Path, pieces: str = "train", clutter: str = "none",
                   piece_size_mm: float = 60.0) -> str:
     """The explanation report of scene `trial` of workcell `seed` (nothing is executed)."""
-    from grasper.sim import Workcell, load_pieces
-    from grasper.sim.camera import OverheadCamera
-
-    pool = pieces if pieces in ("train", "heldout") else load_pieces(pieces, size_mm=piece_size_mm)
-    world = Workcell(seed, pieces=pool, clutter=clutter, trial=trial)
-    image, calibration = OverheadCamera(seed).capture(world.piece_outlines_mm())
-    seen = perceive(image, calibration)
-    out = [f"scene: workcell seed {seed}, trial {trial}, pieces {', '.join(world.piece_names)} "
-           f"(target {world.target_name}), clutter {clutter}"]
+    shot = simulated_picture(seed=seed, trial=trial, pieces=pieces, clutter=clutter, piece_size_mm=piece_size_mm)
+    seen = perceive(shot.image, shot.calibration)
+    out = [f"scene: workcell seed {seed}, trial {trial}, pieces {', '.join(shot.piece_names)} "
+           f"(target {shot.target_name}), clutter {clutter}"]
     for o in seen.objects:
         out.append(f"  {o.name}: {o.n}-gon, approximation error {o.hausdorff_mm:.2f} mm, area {o.area_mm2:.0f} mm^2")
     if seen.outcome != "ok":
