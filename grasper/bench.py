@@ -2,7 +2,8 @@
 
 * learning: `make demo`'s settings (fresh KB, 60 trials, training pieces, low clutter,
   seed 7): success in the first vs the last half, what was learned;
-* clutter: the same from a fresh KB with `--clutter high` (the neighbour trade-off);
+* clutter: the same from a fresh KB with `--clutter high` (the neighbour trade-off), and
+  the initial KB with learning off on the same scenes;
 * transfer: held-out pieces with the learned KB and learning off, against the initial
   KB with learning off (the paper's non-tuning runs, the **fixed** baseline);
 * timings per trial (perception, planning, execution, tuning; median and p95) and the
@@ -76,6 +77,9 @@ def run_bench(*, quick: bool = False, json_path: Path | None = None, seed: int =
                                                   clutter="low", progress=True),
             "learning, high clutter": RunConfig(trials=n_clutter, seed=seed + 1, kb_dir=clutter_kb, fresh=True,
                                                 clutter="high", progress=True),
+            "fixed baseline: high clutter, initial KB, no learning": RunConfig(
+                trials=n_clutter, seed=seed + 1, kb_dir=initial_kb, fresh=True, learn=False, clutter="high",
+                progress=True),
             "transfer: held-out, learned KB, no learning": RunConfig(
                 trials=n_transfer, seed=seed + 2, kb_dir=learned_kb, learn=False, pieces="heldout",
                 clutter="low", progress=True),
