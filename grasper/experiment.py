@@ -57,6 +57,7 @@ class RunConfig:
     images: Path | None = None
     progress: bool = True
     first_trial: int = 0
+    serial_spacing_s: float = 0.008  # command spacing on a real port (the RTX's 8 ms rule)
 
     def __post_init__(self) -> None:
         if self.trials < 1:
@@ -125,7 +126,7 @@ def _rig(cfg: RunConfig) -> Iterator[_Rig]:
     """A real arm on `cfg.port` with an image folder, or the simulated workcell."""
     if cfg.port is not None:
         assert cfg.images is not None
-        with RtxArm.open(cfg.port) as arm:
+        with RtxArm.open(cfg.port, spacing_s=cfg.serial_spacing_s) as arm:
             arm.home()
             yield _Rig(arm, _ImageFolderCamera(cfg.images))
         return
