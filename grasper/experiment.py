@@ -13,6 +13,7 @@ side sees the image and the serial line, nothing else.
 from __future__ import annotations
 
 import logging
+import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -306,5 +307,6 @@ def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None
 def _progress(cfg: RunConfig) -> Any:
     from tqdm import tqdm
 
+    interactive = sys.stderr.isatty()  # in a log, a line every few seconds is enough
     return tqdm(total=cfg.trials, disable=not cfg.progress, unit="trial", desc="grasp trials",
-                dynamic_ncols=True)
+                dynamic_ncols=True, mininterval=0.1 if interactive else 5.0)
