@@ -290,7 +290,7 @@ def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None
                 if on_trial is not None:
                     on_trial(record)
                 progress.update(1)
-                progress.set_postfix_str(f"success {sum(r.success for r in records)}/{len(records)}")
+                progress.set_postfix_str(f"success {sum(r.success for r in records)}/{len(records)}", refresh=False)
     finally:
         progress.close()
         if recorder is not None:
