@@ -5,7 +5,7 @@ Entity paths mirror the data flow (perception -> plan -> execution -> refinement
     camera/image               the overhead image (static per trial)
     camera/contours            sensed contours (pixels)
     camera/ngons               n-gon approximations (pixels)
-    camera/face_pairs          candidate grasping face pairs of the target
+    camera/face_pairs          the target's faces (candidate pairs), the chosen pair highlighted
     camera/fingers/planned     planned pad footprints
     camera/fingers/actual      pad footprints from the encoder readings
     readings/<name>            monitored readings as time series (timeline sim_time)
@@ -95,14 +95,13 @@ class TrialRecorder:
             [_closed(to_px(np.asarray(v))) for v in ngons_mm], colors=[_BLUE], radii=0.8,
             labels=list(labels), show_labels=True))
 
-    def log_face_pairs(self, pairs_px: Sequence[tuple[npt.ArrayLike, npt.ArrayLike]], chosen: int | None) -> None:
-        """Candidate face pairs as segment pairs (pixels); the chosen one highlighted."""
-        strips, colors = [], []
-        for i, (a, b) in enumerate(pairs_px):
-            for seg in (a, b):
-                strips.append(np.asarray(seg, dtype=np.float64).reshape(2, 2).tolist())
-                colors.append(_ORANGE if i == chosen else [200, 200, 120])
-        self.rec.log("camera/face_pairs", rr.LineStrips2D(strips, colors=colors, radii=0.6))
+    def log_face_pairs(self, faces_px: Sequence[npt.ArrayLike], chosen: Sequence[int]) -> None:
+        """The target's faces (each a (2,2) segment in pixels): every pair of them is a
+        candidate grasping pair; the faces of the chosen pair are highlighted."""
+        strips = [np.asarray(f, dtype=np.float64).reshape(2, 2).tolist() for f in faces_px]
+        colors = [_ORANGE if i in chosen else [200, 200, 120] for i in range(len(strips))]
+        radii = [1.2 if i in chosen else 0.5 for i in range(len(strips))]
+        self.rec.log("camera/face_pairs", rr.LineStrips2D(strips, colors=colors, radii=radii))
 
     def log_fingers(self, which: str, pads_px: Sequence[npt.ArrayLike]) -> None:
         """Pad footprints (each a (4,2) polygon in pixels); `which` is planned or actual."""

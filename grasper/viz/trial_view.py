@@ -57,10 +57,7 @@ def log_trial(rec: TrialRecorder, record: TrialRecord, *, image: npt.NDArray[Any
     target = next(o for o in objects if o.name == plan.target)
     faces = _faces(target.vertices_mm)
     chosen = [int(f[1:]) - 1 for f in str(plan.params.get("face_pair", "")).split("-") if f[1:].isdigit()]
-    pairs = [(to_px(faces[i]), to_px(faces[i])) for i in range(len(faces))]
-    rec.log_face_pairs(pairs, None)
-    if len(chosen) == 2:
-        rec.log_face_pairs([(to_px(faces[chosen[0]]), to_px(faces[chosen[1]]))], 0)
+    rec.log_face_pairs([to_px(f) for f in faces], chosen)
     p = plan.params
     if {"grasp_x_mm", "grasp_y_mm", "grasp_angle_deg", "opening_width_mm"} <= set(p):
         planned = pad_footprints_mm(p["grasp_x_mm"], p["grasp_y_mm"], p["grasp_angle_deg"], p["opening_width_mm"])

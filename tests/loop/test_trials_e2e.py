@@ -79,7 +79,8 @@ def test_the_rerun_recording_holds_the_trial_views(run) -> None:  # type: ignore
     from rerun.chunk import RrdReader
 
     paths = {c.entity_path for c in RrdReader(str(cfg.rerun_path)).stream()}
-    for expected in ("/camera/image", "/camera/contours", "/camera/ngons", "/camera/fingers/planned",
+    for expected in ("/camera/image", "/camera/contours", "/camera/ngons", "/camera/face_pairs",
+                     "/camera/fingers/planned", "/camera/fingers/actual",
                      "/readings/zed_force", "/proof/explanation", "/proof/explanation_text",
                      "/metrics/success_rate", "/log", "/quality/opening_width"):
         assert expected in paths, f"{expected} missing from the recording"
