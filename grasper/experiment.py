@@ -267,6 +267,7 @@ def _recover(arm: RtxArm) -> None:
 
 def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None = None) -> RunResult:
     """Run `cfg.trials` trials and write the JSON, the curve and the rerun file asked for."""
+    Path(cfg.kb_dir).mkdir(parents=True, exist_ok=True)  # a new KB folder starts from the initial theory
     kb = KnowledgeBase(cfg.kb_dir, fresh=cfg.fresh)
     recorder = TrialRecorder(cfg.rerun_path) if cfg.rerun_path is not None else None
     records: list[TrialRecord] = []
