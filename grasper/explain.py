@@ -51,5 +51,5 @@ def explain_scene(*, seed: int, trial: int, kb_dir: Path, pieces: str = "train",
         out.append(kb.rules_text(param))
     out.append("")
     out.append("explanation:")
-    out.append(plan.proof_text)
+    out.append(kb.explanation(plan)[0])
     return "\n".join(out)

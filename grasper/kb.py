@@ -97,8 +97,6 @@ class Plan:
     from_stored_plan: bool
     proof_nodes: int
     proof_depth: int
-    proof_text: str
-    proof_graph: ProofGraph
 
 
 @dataclass(frozen=True, slots=True)
@@ -258,9 +256,12 @@ class KnowledgeBase:
             from_stored_plan=bool(d["from_stored_plan"]),
             proof_nodes=int(d["proof_nodes"]),
             proof_depth=int(d["proof_depth"]),
-            proof_text=d["proof_text"],
-            proof_graph=_graph(d["proof_graph"]),
         )
+
+    def explanation(self, plan: Plan) -> tuple[str, ProofGraph]:
+        """The plan's explanation for people: its text and its graph (not on the planning path)."""
+        d = _call("grasper_bridge:kb_explanation(Id, V)", {"Id": plan.plan_id})["V"]
+        return str(d["text"]), _graph(d["graph"])
 
     def check(self, plan: Plan, step: int, readings: Mapping[str, float]) -> Verdict:
         """Check step ``step``'s expectation (in Prolog) against the readings."""

@@ -2,6 +2,7 @@
           [ kb_open/4,                  % +KbDir, +DomainFile, +Fresh, -Info
             kb_assert_scene/3,          % +Objects, +Target, +Gripper
             kb_plan/2,                  % +Target, -Plan
+            kb_explanation/2,           % +PlanId, -View
             kb_check/4,                 % +PlanId, +Step, +Readings, -Verdict
             kb_refine/5,                % +PlanId, +Step, +Readings, +TrialId, -Refinement
             kb_preferences/1,           % -Preferences
@@ -100,19 +101,30 @@ kb_plan(Target, Plan) :-
 plan_dict_(Id, Target, Stored, py{plan_id: Id, target: Target,
                                   from_stored_plan: @(Stored),
                                   params: Params, operators: Ops,
-                                  proof_nodes: N, proof_depth: D,
-                                  proof_text: Text,
-                                  proof_graph: py{ids: Ids, labels: Ls,
-                                                  edges: Es}}) :-
+                                  proof_nodes: N, proof_depth: D}) :-
     plan_record(Id, _, _, Proof, _, _),
     proof_size(Proof, N, D),
-    proof_text(Proof, Text),
-    proof_graph(Proof, Ids, Ls, Es0),
-    maplist(edge_, Es0, Es),
     plan_operators(Id, Ops0),
     foldl_index_(Ops0, 0, Ops),
     plan_parameter_values(Id, PVs),
     params_dict_(PVs, Params).
+
+%!  kb_explanation(+PlanId, -View:dict) is det.
+%
+%   The explanation of plan PlanId for people: `text` and the graph
+%   (`ids`, `labels`, `edges`).  Kept out of kb_plan/2, which is on the
+%   planning path; only reports and recordings need it.
+%
+%   @error existence_error(plan, PlanId) if there is no such plan.
+
+kb_explanation(Id, py{text: Text, graph: py{ids: Ids, labels: Ls, edges: Es}}) :-
+    must_be(atom, Id),
+    (   plan_record(Id, _, _, Proof, _, _) -> true
+    ;   existence_error(plan, Id)
+    ),
+    proof_text(Proof, Text),
+    proof_graph(Proof, Ids, Ls, Es0),
+    maplist(edge_, Es0, Es).
 
 edge_(A-B, [A, B]).
 

@@ -25,7 +25,12 @@ test(plan_is_a_dict_for_python) :-
     nth0(2, P.operators, Descend),
     assertion(Descend.monitor.expectation == "force(zed) < 30"),
     assertion(P.proof_nodes > 100),
-    length(P.proof_graph.ids, N), assertion(N =:= P.proof_nodes).
+    kb_explanation(P.plan_id, V),
+    length(V.graph.ids, N), assertion(N =:= P.proof_nodes),
+    assertion(sub_string(V.text, 0, _, _, "grasp_object(g,o1)")).
+
+test(explanation_of_an_unknown_plan, [error(existence_error(plan, no_such_plan))]) :-
+    kb_explanation(no_such_plan, _).
 
 test(check_returns_a_verdict) :-
     kb_plan(o1, P),

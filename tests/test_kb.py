@@ -51,9 +51,10 @@ def test_plan_is_typed_and_monitored(kb: KnowledgeBase) -> None:
     assert set(plan.params) >= {"opening_width_mm", "face_pair", "face_angle_deg", "grasp_x_mm", "grasp_y_mm", "grasp_angle_deg"}
     assert plan.params["opening_width_mm"] == pytest.approx(plan.operators[1].args["width_mm"])
     assert plan.proof_nodes >= 200 and plan.proof_depth >= 8
-    assert len(plan.proof_graph.node_ids) == plan.proof_nodes
-    assert len(plan.proof_graph.edges) == plan.proof_nodes - 1
-    assert plan.proof_text.startswith("grasp_object(g,o1)")
+    text, graph = kb.explanation(plan)
+    assert len(graph.node_ids) == plan.proof_nodes
+    assert len(graph.edges) == plan.proof_nodes - 1
+    assert text.startswith("grasp_object(g,o1)")
     assert plan.from_stored_plan is False
 
 

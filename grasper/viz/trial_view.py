@@ -68,8 +68,8 @@ def log_trial(rec: TrialRecorder, record: TrialRecord, *, image: npt.NDArray[Any
         pads = pad_footprints_mm(s.pose.x_mm, s.pose.y_mm, s.pose.angle_deg, s.trace.final_opening_mm)
         rec.log_fingers("actual", [to_px(q) for q in pads])
     _log_traces(rec, execution)
-    rec.log_graph("explanation", plan.proof_graph.node_ids, plan.proof_graph.labels,
-                  plan.proof_graph.edges, plan.proof_text)
+    text, graph = kb.explanation(plan)
+    rec.log_graph("explanation", graph.node_ids, graph.labels, graph.edges, text)
     if refinement is not None:
         g = refinement.tuning_proof_graph
         rec.log_graph("tuning", g.node_ids, g.labels, g.edges, refinement.tuning_proof_text)
