@@ -139,8 +139,9 @@ def _rig(cfg: RunConfig) -> Iterator[_Rig]:
     world = Workcell(cfg.seed, pieces=pieces, clutter=cfg.clutter, trial=cfg.first_trial)
     camera = OverheadCamera(cfg.seed)
     with RtxEmulator(world.backend) as emulator:
-        # deterministic emulator clock: no wall-clock spacing needed between commands
-        with RtxArm.open(emulator.port, spacing_s=0.0) as arm:
+        # deterministic emulator: one 8 ms frame of controller time per command, so no
+        # wall-clock spacing is needed and the host counts time in commands (reproducible)
+        with RtxArm.open(emulator.port, spacing_s=0.0, clock="commands") as arm:
             arm.home()
             yield _Rig(arm, _SimCamera(camera, world), world, emulator)
 
