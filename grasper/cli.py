@@ -33,6 +33,8 @@ def _add_run_options(p: argparse.ArgumentParser, *, trials: int) -> None:
     p.add_argument("--rerun", type=Path, metavar="FILE.rrd", help="write a rerun recording of every trial")
     p.add_argument("--port", metavar="DEVICE", help="a real RTX on this serial port (default: the emulated arm on a pseudo-terminal)")
     p.add_argument("--images", type=Path, metavar="DIR", help="with --port: read camera images from this folder instead of a frame grabber")
+    p.add_argument("--method", choices=("grasper", "guaranteed", "montecarlo", "tabular"), default="grasper",
+                   help="the planner: GRASPER (default) or a comparison baseline of design.md section 5")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 

@@ -51,12 +51,13 @@ def closing_table(doc: dict[str, Any]) -> str:
 
 def _run(args: argparse.Namespace, *, trials: int, seed: int, kb: Path, fresh: bool, learn: bool,
          pieces: str, clutter: str, json_path: Path | None, rerun_path: Path | None, piece_size: float = 60.0,
-         port: str | None = None, images: Path | None = None, progress: bool = True) -> int:
+         port: str | None = None, images: Path | None = None, progress: bool = True,
+         method: str = "grasper") -> int:
     from grasper.experiment import RunConfig, run_trials
 
     cfg = RunConfig(trials=trials, seed=seed, kb_dir=kb, fresh=fresh, learn=learn, pieces=pieces,
                     piece_size_mm=piece_size, clutter=clutter, json_path=json_path, rerun_path=rerun_path,
-                    port=port, images=images, progress=progress)
+                    port=port, images=images, progress=progress, method=method)
     try:
         result = run_trials(cfg)
     except (GrasperError, ValueError, OSError) as err:
@@ -67,7 +68,8 @@ def _run(args: argparse.Namespace, *, trials: int, seed: int, kb: Path, fresh: b
                         ("rerun recording", result.rerun_path)):
         if path is not None:
             print(f"{label}: {path}")
-    print(f"learned knowledge: {Path(kb) / 'learned.pl'}")
+    if method == "grasper":
+        print(f"learned knowledge: {Path(kb) / 'learned.pl'}")
     return 0
 
 
@@ -75,7 +77,8 @@ def trials(args: argparse.Namespace) -> int:
     """`grasper trials`: the main job."""
     return _run(args, trials=args.trials, seed=args.seed, kb=args.kb, fresh=args.fresh, learn=not args.no_learn,
                 pieces=args.pieces, clutter=args.clutter, json_path=args.json, rerun_path=args.rerun,
-                piece_size=args.piece_size, port=args.port, images=args.images, progress=not args.no_progress)
+                piece_size=args.piece_size, port=args.port, images=args.images, progress=not args.no_progress,
+                method=args.method)
 
 
 def demo(args: argparse.Namespace) -> int:

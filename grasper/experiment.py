@@ -39,6 +39,8 @@ __all__ = ["RunConfig", "RunResult", "run_trials", "Picture", "simulated_picture
 
 logger = logging.getLogger(__name__)
 
+METHODS = ("grasper", "guaranteed", "montecarlo", "tabular")  # planners a run can use
+
 
 @dataclass(frozen=True, slots=True)
 class RunConfig:
@@ -59,12 +61,15 @@ class RunConfig:
     progress: bool = True
     first_trial: int = 0
     serial_spacing_s: float = 0.008  # command spacing on a real port (the RTX's 8 ms rule)
+    method: str = "grasper"  # or a baseline of design.md section 5: guaranteed, montecarlo, tabular
 
     def __post_init__(self) -> None:
         if self.trials < 1:
             raise ValueError(f"`trials` must be >= 1, got {self.trials}")
         if self.clutter not in ("none", "low", "high"):
             raise ValueError(f"`clutter` must be none, low or high, got {self.clutter!r}")
+        if self.method not in METHODS:
+            raise ValueError(f"`method` must be one of {', '.join(METHODS)}, got {self.method!r}")
         if self.port is not None and self.images is None:
             raise ValueError("a real arm (`port`) needs camera images (`images` folder)")
 
@@ -185,7 +190,33 @@ def _ms(t0: float) -> float:
     return 1000.0 * (time.perf_counter() - t0)
 
 
-def _one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase, rig: _Rig,
+class _GrasperPlanner:
+    """GRASPER's own planner: the knowledge base in Prolog."""
+
+    def __init__(self, kb: KnowledgeBase) -> None:
+        self.kb = kb
+
+    def plan(self, objects: Any, target: str, gripper_opening_mm: float) -> Any:
+        self.kb.assert_scene(objects, target, gripper_opening_mm)
+        return self.kb.plan(target)
+
+    def check(self, plan: Any, step: int, readings: dict[str, float]) -> Any:
+        return self.kb.check(plan, step, readings)
+
+    def observe(self, plan: Any, success: bool) -> None:
+        """GRASPER never learns from the scored outcome, only from violated expectations."""
+
+
+def _planner(cfg: RunConfig, kb: KnowledgeBase | None) -> Any:
+    if cfg.method == "grasper":
+        assert kb is not None
+        return _GrasperPlanner(kb)
+    from grasper.baselines import make_baseline
+
+    return make_baseline(cfg.method, cfg.seed)
+
+
+def _one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any, rig: _Rig,
                recorder: TrialRecorder | None) -> TrialRecord:
     t_start = time.perf_counter()
     timings: dict[str, float] = {}
@@ -207,9 +238,9 @@ def _one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase, rig: _Rig,
 
     t0 = time.perf_counter()
     # the encoder reading is an external data approximation: keep it in the physical range
-    kb.assert_scene(seen.objects, seen.target, min(max(arm.opening_mm, 0.0), GRIPPER_MAX_OPENING_MM))
+    opening = min(max(arm.opening_mm, 0.0), GRIPPER_MAX_OPENING_MM)
     try:
-        plan = kb.plan(seen.target)
+        plan = planner.plan(seen.objects, seen.target, opening)
     except GrasperError as err:
         timings["explanation"] = _ms(t0)
         timings["planning"] = timings["perception"] + timings["explanation"]
@@ -224,7 +255,7 @@ def _one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase, rig: _Rig,
     record.from_stored_plan, record.proof_nodes, record.proof_depth = (
         plan.from_stored_plan, plan.proof_nodes, plan.proof_depth)
 
-    executor = Executor(arm, kb)
+    executor = Executor(arm, planner)
     t0 = time.perf_counter()
     execution = executor.execute(plan)
     timings["execution"] = _ms(t0)
@@ -232,7 +263,7 @@ def _one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase, rig: _Rig,
     record.violation = execution.violation
 
     refinement = None
-    if execution.violation is not None and cfg.learn:
+    if execution.violation is not None and cfg.learn and kb is not None:
         t0 = time.perf_counter()
         v = execution.violation
         refinement = kb.refine(plan, v.step, v.readings, f"t{index}")
@@ -247,10 +278,11 @@ def _one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase, rig: _Rig,
     else:  # a real arm: only the monitors can tell
         record.success = execution.violation is None
         record.outcome = "no expectation violated" if record.success else "expectation violated"
+    planner.observe(plan, record.success)  # only the tabular baseline learns from outcomes
     executor.finish()
     timings["total"] = _ms(t_start)
     record.timings_ms = timings
-    if recorder is not None:
+    if recorder is not None and kb is not None:
         log_trial(recorder, record, image=image, calibration=calibration, objects=seen.objects,
                   plan=plan, execution=execution, refinement=refinement, kb=kb)
     return record
@@ -268,17 +300,20 @@ def _recover(arm: RtxArm) -> None:
 
 def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None = None) -> RunResult:
     """Run `cfg.trials` trials and write the JSON, the curve and the rerun file asked for."""
-    Path(cfg.kb_dir).mkdir(parents=True, exist_ok=True)  # a new KB folder starts from the initial theory
-    kb = KnowledgeBase(cfg.kb_dir, fresh=cfg.fresh)
+    kb: KnowledgeBase | None = None
+    if cfg.method == "grasper":
+        Path(cfg.kb_dir).mkdir(parents=True, exist_ok=True)  # a new KB folder starts from the initial theory
+        kb = KnowledgeBase(cfg.kb_dir, fresh=cfg.fresh)
+    planner = _planner(cfg, kb)
     recorder = TrialRecorder(cfg.rerun_path) if cfg.rerun_path is not None else None
     records: list[TrialRecord] = []
-    prefs_before = len(kb.preferences())
+    prefs_before = len(kb.preferences()) if kb is not None else 0
     progress = _progress(cfg)
     try:
         with _rig(cfg) as rig:
             for index in range(cfg.first_trial, cfg.first_trial + cfg.trials):
                 try:
-                    record = _one_trial(index, cfg, kb, rig, recorder)
+                    record = _one_trial(index, cfg, kb, planner, rig, recorder)
                 except GrasperError as err:  # e.g. a target out of reach: record it, go on
                     logger.warning("trial %d: %s", index, err)
                     record = TrialRecord(index=index, piece=getattr(rig.world, "target_name", f"frame{index}"),
@@ -297,7 +332,7 @@ def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None
         progress.close()
         if recorder is not None:
             recorder.close()
-    learned = len(kb.preferences()) - prefs_before
+    learned = len(kb.preferences()) - prefs_before if kb is not None else 0
     doc = results_document(cfg.to_json(), records, learned)
     result = RunResult(records, learned, doc, rerun_path=cfg.rerun_path)
     if cfg.json_path is not None:
