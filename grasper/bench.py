@@ -6,8 +6,11 @@
   the initial KB with learning off on the same scenes;
 * transfer: held-out pieces with the learned KB and learning off, against the initial
   KB with learning off (the paper's non-tuning runs, the **fixed** baseline);
-* timings per trial (perception, planning, execution, tuning; median and p95) and the
-  component figures (physics, serial traffic, perception, reasoning).
+* the baselines of design.md section 5 (guaranteed, montecarlo, tabular) on the same
+  training and held-out scenes, where grasper.baselines is built;
+* timings per trial (perception, planning, execution, tuning; median and p95), trials
+  until a rolling 90% success, refusals, and the component figures (physics, serial
+  traffic, perception, reasoning).
 
 Prints a table and writes everything as JSON (default recordings/bench.json).
 """
@@ -41,6 +44,15 @@ def timing_table(result: RunResult) -> dict[str, dict[str, float]]:
     """Median and p95 of each timing (ms) over the trials that have it."""
     keys = ("perception", "explanation", "planning", "execution", "tuning", "total")
     return {k: _stats([r.timings_ms[k] for r in result.records if k in r.timings_ms]) for k in keys}
+
+
+def trials_to_rolling(result: RunResult, rate: float = 0.9, window: int = 10) -> int | None:
+    """Trials until the success rate over the last `window` trials first reaches `rate`."""
+    ok = [r.success for r in result.records]
+    for i in range(window, len(ok) + 1):
+        if sum(ok[i - window : i]) / window >= rate:
+            return i
+    return None
 
 
 def _learned(result: RunResult) -> list[str]:
@@ -87,13 +99,20 @@ def run_bench(*, quick: bool = False, json_path: Path | None = None, seed: int =
                 trials=n_transfer, seed=seed + 2, kb_dir=initial_kb, fresh=True, learn=False, pieces="heldout",
                 clutter="low", progress=True),
         }
+        for method in _baselines():
+            runs[f"baseline {method}: training pieces"] = RunConfig(
+                trials=n_train, seed=seed, kb_dir=initial_kb, clutter="low", method=method, progress=True)
+            runs[f"baseline {method}: held-out pieces"] = RunConfig(
+                trials=n_transfer, seed=seed + 2, kb_dir=initial_kb, clutter="low", pieces="heldout",
+                method=method, progress=True)
         results: dict[str, RunResult] = {}
         for name, cfg in runs.items():
             print(f"\n== {name}: {cfg.trials} trials", flush=True)
             results[name] = run_trials(cfg)
     for name, res in results.items():
         s = res.document["summary"]
-        report[name] = {"summary": s, "timings_ms": timing_table(res), "learned": _learned(res)}
+        report[name] = {"summary": s, "timings_ms": timing_table(res), "learned": _learned(res),
+                        "trials_to_rolling_90": trials_to_rolling(res)}
     report["components"] = _component_figures()
     report["wall_s"] = time.perf_counter() - t0
     print(_format(report, results))
@@ -104,17 +123,30 @@ def run_bench(*, quick: bool = False, json_path: Path | None = None, seed: int =
     return 0
 
 
+def _baselines() -> tuple[str, ...]:
+    """The design.md section 5 baselines that are built (the package may be absent)."""
+    try:
+        import grasper.baselines  # noqa: F401
+    except ImportError:
+        return ()
+    return ("guaranteed", "montecarlo", "tabular")
+
+
 def _pct(x: float | None) -> str:
     return "n/a" if x is None or x != x else f"{100 * x:.0f}%"
 
 
 def _format(report: dict[str, Any], results: dict[str, RunResult]) -> str:
     lines = ["", "GRASPER bench", "=" * 78,
-             f"{'run':52s} {'trials':>6s} {'success':>8s} {'1st half':>8s} {'2nd half':>8s}"]
+             f"{'run':52s} {'trials':>6s} {'success':>8s} {'1st half':>8s} {'2nd half':>8s} "
+             f"{'to 90%':>6s} {'refused':>7s} {'plan ms':>8s}"]
     for name in results:
         s = report[name]["summary"]
+        to90 = report[name]["trials_to_rolling_90"]
+        plan_ms = report[name]["timings_ms"]["planning"]["median"]
         lines.append(f"{name:52s} {s['trials']:6d} {_pct(s['success_rate']):>8s} "
-                     f"{_pct(s['success_rate_first_half']):>8s} {_pct(s['success_rate_last_half']):>8s}")
+                     f"{_pct(s['success_rate_first_half']):>8s} {_pct(s['success_rate_last_half']):>8s} "
+                     f"{'-' if to90 is None else to90:>6} {s['refusals']:7d} {plan_ms:8.1f}")
     lines += ["", "what was learned:"]
     for name in results:
         for item in report[name]["learned"]:
