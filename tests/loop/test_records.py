@@ -35,3 +35,13 @@ def test_documents_validate_and_bad_ones_do_not() -> None:
 def test_empty_run_has_nan_rates_and_rolling_rate_windows() -> None:
     assert math.isnan(summarize([], 0)["success_rate"])
     assert rolling_rate([True, False, False, True], window=2) == [1.0, 0.5, 0.0, 0.5]
+
+
+def test_trials_to_a_rolling_90_percent() -> None:
+    from grasper.bench import trials_to_rolling
+    from grasper.experiment import RunResult
+
+    runs = [_rec(i, ok) for i, ok in enumerate([False] * 3 + [True] * 12)]
+    result = RunResult(runs, 0, {})
+    assert trials_to_rolling(result, rate=0.9, window=10) == 12  # trials 3..11 + one more
+    assert trials_to_rolling(RunResult(runs[:5], 0, {})) is None
