@@ -244,7 +244,7 @@ def _one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: An
     except GrasperError as err:
         timings["explanation"] = _ms(t0)
         timings["planning"] = timings["perception"] + timings["explanation"]
-        record.refused, record.outcome = str(err), "refused (no grasp in the model)"
+        record.refused, record.outcome = str(err), "refused (the planner found no acceptable grasp)"
         record.timings_ms = timings | {"total": _ms(t_start)}
         return record
     timings["explanation"] = _ms(t0)
