@@ -49,7 +49,7 @@ def closing_table(doc: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _run(args: argparse.Namespace, *, trials: int, seed: int, kb: Path, fresh: bool, learn: bool,
+def _run(*, trials: int, seed: int, kb: Path, fresh: bool, learn: bool,
          pieces: str, clutter: str, json_path: Path | None, rerun_path: Path | None, piece_size: float = 60.0,
          port: str | None = None, images: Path | None = None, progress: bool = True,
          method: str = "grasper") -> int:
@@ -75,7 +75,7 @@ def _run(args: argparse.Namespace, *, trials: int, seed: int, kb: Path, fresh: b
 
 def trials(args: argparse.Namespace) -> int:
     """`grasper trials`: the main job."""
-    return _run(args, trials=args.trials, seed=args.seed, kb=args.kb, fresh=args.fresh, learn=not args.no_learn,
+    return _run(trials=args.trials, seed=args.seed, kb=args.kb, fresh=args.fresh, learn=not args.no_learn,
                 pieces=args.pieces, clutter=args.clutter, json_path=args.json, rerun_path=args.rerun,
                 piece_size=args.piece_size, port=args.port, images=args.images, progress=not args.no_progress,
                 method=args.method)
@@ -85,7 +85,7 @@ def demo(args: argparse.Namespace) -> int:
     """`make demo`: fresh KB, 60 trials, training pieces, low clutter, fixed seed."""
     rec = REPO_ROOT / "recordings"
     print(f"GRASPER demo: fresh KB in {args.kb}, {args.trials} trials, training pieces, low clutter, seed {args.seed}")
-    return _run(args, trials=args.trials, seed=args.seed, kb=args.kb, fresh=True, learn=True, pieces="train",
+    return _run(trials=args.trials, seed=args.seed, kb=args.kb, fresh=True, learn=True, pieces="train",
                 clutter="low", json_path=rec / "demo.json", rerun_path=rec / "demo.rrd")
 
 

@@ -21,6 +21,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+import cv2
 import numpy as np
 
 from grasper.calibration import CameraCalibration
@@ -94,9 +95,6 @@ class _ImageFolderCamera:
     """A real camera stand-in: frames from a folder (a frame grabber writes into it)."""
 
     def __init__(self, folder: Path) -> None:
-        import cv2
-
-        self._cv2 = cv2
         self.frames = sorted(p for p in folder.iterdir() if p.suffix.lower() in (".png", ".pgm", ".jpg"))
         if not self.frames:
             raise PerceptionError(f"no camera images (.png/.pgm/.jpg) in {folder}")
@@ -105,7 +103,7 @@ class _ImageFolderCamera:
     def capture(self) -> tuple[np.ndarray, CameraCalibration]:
         path = self.frames[self.i % len(self.frames)]
         self.i += 1
-        img = self._cv2.imread(str(path), self._cv2.IMREAD_GRAYSCALE)
+        img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
         if img is None:
             raise PerceptionError(f"cannot read camera image {path}")
         return img, CameraCalibration.nominal()

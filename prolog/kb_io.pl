@@ -176,12 +176,7 @@ write_atomically_(Abs, Text) :-
 %          Kept is where the file now is, or `none` if it could not be moved.
 
 kb_load(File, Validator, Clauses) :-
-    must_be(text, File),
-    absolute_file_name(File, Abs),
-    (   exists_file(Abs)
-    ->  true
-    ;   existence_error(kb_file, File)
-    ),
+    existing_kb_file_(File, Abs),
     setup_call_cleanup(open(Abs, read, In, [encoding(utf8)]),
                        read_clauses_(In, Validator, Result),
                        close(In)),
@@ -279,13 +274,17 @@ keep_aside_(Abs, Kept) :-
 %
 %   @error existence_error(kb_file, File) if File does not exist.
 
-kb_header(File, HeaderLines) :-
+% The absolute path of File, which must exist.
+existing_kb_file_(File, Abs) :-
     must_be(text, File),
     absolute_file_name(File, Abs),
     (   exists_file(Abs)
     ->  true
     ;   existence_error(kb_file, File)
-    ),
+    ).
+
+kb_header(File, HeaderLines) :-
+    existing_kb_file_(File, Abs),
     setup_call_cleanup(open(Abs, read, In, [encoding(utf8)]),
                        header_lines_(In, HeaderLines),
                        close(In)).

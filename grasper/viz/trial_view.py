@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from grasper.errors import GrasperError
 from grasper.records import TrialRecord
 from grasper.viz.recording import TrialRecorder
 from grasper.workcell import PAD_THICKNESS_MM, PAD_WIDTH_MM
@@ -76,7 +77,7 @@ def log_trial(rec: TrialRecorder, record: TrialRecord, *, image: npt.NDArray[Any
     for param in TUNABLE_PARAMETERS:
         try:
             q = kb.quality_function(param)
-        except Exception as err:  # a parameter without a quality function in this context
+        except GrasperError as err:  # a parameter without a quality function in this context
             logger.debug("no quality function for %s: %s", param, err)
             continue
         rec.log_quality(param, q.x, q.quality)
