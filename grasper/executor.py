@@ -4,7 +4,8 @@ The executor turns each operator of a :class:`~grasper.kb.Plan` into table-frame
 calls, records the readings its monitor names, and hands them to the knowledge base,
 which checks the expectation (Prolog decides, not Python).  The first violated
 expectation ends the plan: the arm backs off to a safe height and the violation is
-returned for refinement.  Nothing here knows what a failure *means*.
+returned for refinement.  What the arm does between trials (the rest state) is the rig's
+business (:mod:`grasper.rig`), not the executor's.  Nothing here knows what a failure *means*.
 """
 
 from __future__ import annotations
@@ -114,7 +115,3 @@ class Executor:
         self.arm.lift(SAFE_HEIGHT_MM)
         self.arm.open_to(GRIPPER_MAX_OPENING_MM)
 
-    def finish(self) -> None:
-        """After scoring: release the piece and park out of the camera's view."""
-        self.arm.release()
-        self.arm.park()

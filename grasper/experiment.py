@@ -1,13 +1,19 @@
 """The learning grasp loop (design.md section 1): `grasper trials` and `make demo`.
 
-One trial: park the arm, take a picture, perceive n-gons, explain ``grasp_object`` in
-Prolog (stored generalized plans first), execute the monitored plan through the RTX
-driver, check each expectation in Prolog, and on a violation build the qualitative
-tuning proof and persist what it posts.  On the simulated workcell the simulator's
-ground truth *scores* the trial afterwards; it is never fed to learning.
+One trial is the paper's cycle, one function a step:
 
-The simulator is reached only here (the runner wires the pieces together); the planner
-side sees the image and the serial line, nothing else.
+    perceive -> explain -> execute (each operator monitored) -> refine on a violation
+
+then the rig brings the arm to its rest state (:mod:`grasper.rig`), so the next trial
+starts from the same state whatever this one did.  Perceive takes the overhead picture
+and approximates each piece with an n-gon; explain proves ``grasp_object`` in Prolog
+(stored generalized plans first); execute runs the monitored plan through the RTX
+driver, Prolog checking each expectation; refine builds the qualitative tuning proof
+of a violated expectation and persists what it posts.  On the simulated workcell the
+simulator's ground truth *scores* the trial afterwards; it is never fed to learning.
+
+The rig (:mod:`grasper.rig`) is the only place that knows whether the camera and the arm
+are simulated; the planner side sees the image and the serial line, nothing else.
 """
 
 from __future__ import annotations
@@ -15,28 +21,25 @@ from __future__ import annotations
 import logging
 import sys
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-import cv2
 import numpy as np
 
-from grasper.calibration import CameraCalibration
 from grasper.errors import GrasperError
-from grasper.executor import Executor
-from grasper.kb import KnowledgeBase
-from grasper.perception import PerceptionError, perceive
+from grasper.executor import Execution, Executor
+from grasper.kb import KnowledgeBase, Plan, Refinement
+from grasper.perception import PerceptionResult, perceive
 from grasper.records import TrialRecord, results_document, write_results
-from grasper.rtx.arm import RtxArm
+from grasper.rig import Rig, RigConfig, open_rig
 from grasper.viz.curve import plot_learning_curve, rolling_rate
 from grasper.viz.recording import TrialRecorder
 from grasper.viz.trial_view import log_trial
-from grasper.workcell import GRIPPER_MAX_OPENING_MM, SAFE_HEIGHT_MM
+from grasper.workcell import GRIPPER_MAX_OPENING_MM
 
-__all__ = ["RunConfig", "RunResult", "run_trials", "Picture", "simulated_picture"]
+__all__ = ["RunConfig", "RunResult", "run_trials", "one_trial", "guarded_trial", "make_planner", "METHODS"]
 
 logger = logging.getLogger(__name__)
 
@@ -78,6 +81,12 @@ class RunConfig:
         d = asdict(self)
         return {k: (str(v) if isinstance(v, Path) else v) for k, v in d.items()}
 
+    def rig(self) -> RigConfig:
+        """The rig this run drives."""
+        return RigConfig(seed=self.seed, pieces=self.pieces, piece_size_mm=self.piece_size_mm,
+                         clutter=self.clutter, port=self.port, images=self.images,
+                         first_trial=self.first_trial, serial_spacing_s=self.serial_spacing_s)
+
 
 @dataclass(slots=True)
 class RunResult:
@@ -91,99 +100,6 @@ class RunResult:
     rerun_path: Path | None = None
 
 
-class _ImageFolderCamera:
-    """A real camera stand-in: frames from a folder (a frame grabber writes into it)."""
-
-    def __init__(self, folder: Path) -> None:
-        self.frames = sorted(p for p in folder.iterdir() if p.suffix.lower() in (".png", ".pgm", ".jpg"))
-        if not self.frames:
-            raise PerceptionError(f"no camera images (.png/.pgm/.jpg) in {folder}")
-        self.i = 0
-
-    def capture(self) -> tuple[np.ndarray, CameraCalibration]:
-        path = self.frames[self.i % len(self.frames)]
-        self.i += 1
-        img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
-        if img is None:
-            raise PerceptionError(f"cannot read camera image {path}")
-        return img, CameraCalibration.nominal()
-
-
-@dataclass(slots=True)
-class _Rig:
-    """What a run drives: the arm, and on the simulated workcell the world and emulator."""
-
-    arm: RtxArm
-    camera: Any
-    world: Any = None
-    emulator: Any = None
-
-    def next_trial(self, index: int, first: int) -> None:
-        """A new scene in the same workcell; the emulator drives its new mechanism."""
-        if self.world is not None and index != first:
-            self.world.reset(index)
-            self.emulator.attach(self.world.backend)
-
-
-@contextmanager
-def _rig(cfg: RunConfig) -> Iterator[_Rig]:
-    """A real arm on `cfg.port` with an image folder, or the simulated workcell."""
-    if cfg.port is not None:
-        assert cfg.images is not None
-        with RtxArm.open(cfg.port, spacing_s=cfg.serial_spacing_s) as arm:
-            arm.home()
-            yield _Rig(arm, _ImageFolderCamera(cfg.images))
-        return
-    from grasper.rtx.emulator import RtxEmulator
-    from grasper.sim import Workcell
-    from grasper.sim.camera import OverheadCamera
-
-    pieces = _piece_pool(cfg.pieces, cfg.piece_size_mm)
-    world = Workcell(cfg.seed, pieces=pieces, clutter=cfg.clutter, trial=cfg.first_trial)
-    camera = OverheadCamera(cfg.seed)
-    with RtxEmulator(world.backend) as emulator:
-        # deterministic emulator: one 8 ms frame of controller time per command, so no
-        # wall-clock spacing is needed and the host counts time in commands (reproducible)
-        with RtxArm.open(emulator.port, spacing_s=0.0, clock="commands") as arm:
-            arm.home()
-            yield _Rig(arm, _SimCamera(camera, world), world, emulator)
-
-
-class _SimCamera:
-    def __init__(self, camera: Any, world: Any) -> None:
-        self.camera, self.world = camera, world
-
-    def capture(self) -> tuple[np.ndarray, CameraCalibration]:
-        return self.camera.capture(self.world.piece_outlines_mm())
-
-
-@dataclass(frozen=True, slots=True)
-class Picture:
-    """One camera picture of a simulated scene, with what the scene was (for reports)."""
-
-    image: np.ndarray
-    calibration: CameraCalibration
-    piece_names: tuple[str, ...]
-    target_name: str
-
-
-def _piece_pool(pieces: str, piece_size_mm: float) -> Any:
-    from grasper.sim import load_pieces
-
-    return pieces if pieces in ("train", "heldout") else load_pieces(pieces, size_mm=piece_size_mm)
-
-
-def simulated_picture(*, seed: int, trial: int, pieces: str = "train", clutter: str = "none",
-                      piece_size_mm: float = 60.0) -> Picture:
-    """The overhead picture of scene `trial` of simulated workcell `seed` (nothing moves)."""
-    from grasper.sim import Workcell
-    from grasper.sim.camera import OverheadCamera
-
-    world = Workcell(seed, pieces=_piece_pool(pieces, piece_size_mm), clutter=clutter, trial=trial)
-    image, calibration = OverheadCamera(seed).capture(world.piece_outlines_mm())
-    return Picture(image, calibration, tuple(world.piece_names), world.target_name)
-
-
 def _ms(t0: float) -> float:
     return 1000.0 * (time.perf_counter() - t0)
 
@@ -194,18 +110,19 @@ class _GrasperPlanner:
     def __init__(self, kb: KnowledgeBase) -> None:
         self.kb = kb
 
-    def plan(self, objects: Any, target: str, gripper_opening_mm: float) -> Any:
+    def plan(self, objects: Any, target: str, gripper_opening_mm: float) -> Plan:
         self.kb.assert_scene(objects, target, gripper_opening_mm)
         return self.kb.plan(target)
 
-    def check(self, plan: Any, step: int, readings: dict[str, float]) -> Any:
+    def check(self, plan: Plan, step: int, readings: dict[str, float]) -> Any:
         return self.kb.check(plan, step, readings)
 
-    def observe(self, plan: Any, success: bool) -> None:
+    def observe(self, plan: Plan, success: bool) -> None:
         """GRASPER never learns from the scored outcome, only from violated expectations."""
 
 
-def _planner(cfg: RunConfig, kb: KnowledgeBase | None) -> Any:
+def make_planner(cfg: RunConfig, kb: KnowledgeBase | None) -> Any:
+    """The run's planner: GRASPER's knowledge base, or a baseline of design.md section 5."""
     if cfg.method == "grasper":
         assert kb is not None
         return _GrasperPlanner(kb)
@@ -214,86 +131,120 @@ def _planner(cfg: RunConfig, kb: KnowledgeBase | None) -> Any:
     return make_baseline(cfg.method, cfg.seed)
 
 
-def _one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any, rig: _Rig,
-               recorder: TrialRecorder | None) -> TrialRecord:
-    t_start = time.perf_counter()
-    timings: dict[str, float] = {}
-    rig.next_trial(index, cfg.first_trial)
-    arm, world, camera = rig.arm, rig.world, rig.camera
-    arm.park()
-    piece = world.target_name if world is not None else f"frame{index}"
-    scene = {"pieces": list(world.piece_names), "clutter": cfg.clutter} if world is not None else {}
-    record = TrialRecord(index=index, piece=piece, scene=scene, success=False, outcome="")
+# -- the cycle ------------------------------------------------------------------------------
 
+def perceive_scene(rig: Rig, timings: dict[str, float]) -> tuple[np.ndarray, Any, PerceptionResult]:
+    """Take the overhead picture (camera time) and approximate each piece with an n-gon."""
     t0 = time.perf_counter()
-    image, calibration = camera.capture()
+    image, calibration = rig.camera.capture()
+    timings["capture"] = _ms(t0)  # simulator (or frame grabber) time, not planning
+    t0 = time.perf_counter()
     seen = perceive(image, calibration)
     timings["perception"] = _ms(t0)
-    if seen.outcome != "ok":
-        record.refused, record.outcome = f"perception: {seen.outcome}", f"refused ({seen.outcome})"
-        record.timings_ms = timings | {"total": _ms(t_start)}
-        return record
+    return image, calibration, seen
 
+
+def explain(planner: Any, seen: PerceptionResult, opening_mm: float, record: TrialRecord,
+            timings: dict[str, float]) -> Plan | None:
+    """Explain ``grasp_object`` for the perceived scene; None (the reason recorded) if refused."""
     t0 = time.perf_counter()
-    # the encoder reading is an external data approximation: keep it in the physical range
-    opening = min(max(arm.opening_mm, 0.0), GRIPPER_MAX_OPENING_MM)
     try:
-        plan = planner.plan(seen.objects, seen.target, opening)
+        plan = planner.plan(seen.objects, seen.target, opening_mm)
     except GrasperError as err:
-        timings["explanation"] = _ms(t0)
-        timings["planning"] = timings["perception"] + timings["explanation"]
         record.refused, record.outcome = str(err), "refused (the planner found no acceptable grasp)"
-        record.timings_ms = timings | {"total": _ms(t_start)}
-        return record
+        plan = None
     timings["explanation"] = _ms(t0)
     timings["planning"] = timings["perception"] + timings["explanation"]
-    record.params = dict(plan.params)
-    record.plan = [{"operator": op.name, "args": dict(op.args),
-                    "monitor": None if op.monitor is None else asdict(op.monitor)} for op in plan.operators]
-    record.from_stored_plan, record.proof_nodes, record.proof_depth = (
-        plan.from_stored_plan, plan.proof_nodes, plan.proof_depth)
+    if plan is not None:
+        record.params = dict(plan.params)
+        record.plan = [{"operator": op.name, "args": dict(op.args),
+                        "monitor": None if op.monitor is None else asdict(op.monitor)} for op in plan.operators]
+        record.from_stored_plan, record.proof_nodes, record.proof_depth = (
+            plan.from_stored_plan, plan.proof_nodes, plan.proof_depth)
+    return plan
 
-    executor = Executor(arm, planner)
+
+def execute(rig: Rig, planner: Any, plan: Plan, record: TrialRecord, timings: dict[str, float]) -> Execution:
+    """Run the plan's operators, each monitored; the first violated expectation ends it."""
     t0 = time.perf_counter()
-    execution = executor.execute(plan)
+    execution = Executor(rig.arm, planner).execute(plan)
     timings["execution"] = _ms(t0)
     record.readings = [{"step": s.step, "operator": s.operator, "readings": s.readings} for s in execution.steps]
     record.violation = execution.violation
+    return execution
 
-    refinement = None
-    if execution.violation is not None and cfg.learn and kb is not None:
-        t0 = time.perf_counter()
-        v = execution.violation
-        refinement = kb.refine(plan, v.step, v.readings, f"t{index}")
-        timings["tuning"] = _ms(t0)
-        record.tuned = [{"parameter": p, "direction": d} for p, d in refinement.tuned]
-        record.preferences_posted = list(refinement.preferences)
-        record.tuning_proof_id = refinement.tuning_id
 
-    if world is not None:
-        outcome = world.score()
+def refine(kb: KnowledgeBase, plan: Plan, index: int, record: TrialRecord, timings: dict[str, float]) -> Refinement:
+    """The qualitative tuning proof of the violated expectation; what it posts is persisted."""
+    v = record.violation
+    assert v is not None
+    t0 = time.perf_counter()
+    refinement = kb.refine(plan, v.step, v.readings, f"t{index}")
+    timings["tuning"] = _ms(t0)
+    record.tuned = [{"parameter": p, "direction": d} for p, d in refinement.tuned]
+    record.preferences_posted = list(refinement.preferences)
+    record.tuning_proof_id = refinement.tuning_id
+    record.unexplained = bool(getattr(refinement, "unexplained", False))
+    return refinement
+
+
+def score(rig: Rig, record: TrialRecord) -> None:
+    """The simulator scores the trial; on a real arm only the monitors can tell."""
+    outcome = rig.score()
+    if outcome is not None:
         record.success, record.outcome = outcome.success, outcome.reason
-    else:  # a real arm: only the monitors can tell
-        record.success = execution.violation is None
+    else:
+        record.success = record.violation is None
         record.outcome = "no expectation violated" if record.success else "expectation violated"
-    planner.observe(plan, record.success)  # only the tabular baseline learns from outcomes
-    executor.finish()
+
+
+def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any, rig: Rig,
+              recorder: TrialRecorder | None = None) -> TrialRecord:
+    """Perceive -> explain -> execute (monitored) -> refine, scored; the arm then rests."""
+    t_start = time.perf_counter()
+    timings: dict[str, float] = {}
+    rig.new_scene(index)
+    piece, scene = rig.scene(index)
+    record = TrialRecord(index=index, piece=piece, scene=scene | {"clutter": cfg.clutter} if scene else {},
+                         success=False, outcome="")
+    image, calibration, seen = perceive_scene(rig, timings)
+    plan: Plan | None = None
+    execution: Execution | None = None
+    refinement: Refinement | None = None
+    if seen.outcome != "ok":
+        record.refused, record.outcome = f"perception: {seen.outcome}", f"refused ({seen.outcome})"
+    else:
+        # the gripper encoder at rest is an external data approximation: keep it in the physical range
+        opening = min(max(rig.arm.opening_mm, 0.0), GRIPPER_MAX_OPENING_MM)
+        plan = explain(planner, seen, opening, record, timings)
+    if plan is not None:
+        execution = execute(rig, planner, plan, record, timings)
+        if record.violation is not None and cfg.learn and kb is not None:
+            refinement = refine(kb, plan, index, record, timings)
+        score(rig, record)
+        planner.observe(plan, record.success)  # only the tabular baseline learns from outcomes
+    t0 = time.perf_counter()
+    rig.to_rest()
+    timings["rest"] = _ms(t0)
     timings["total"] = _ms(t_start)
     record.timings_ms = timings
-    if recorder is not None and kb is not None:
+    if recorder is not None and kb is not None and plan is not None:
         log_trial(recorder, record, image=image, calibration=calibration, objects=seen.objects,
                   plan=plan, execution=execution, refinement=refinement, kb=kb)
     return record
 
 
-def _recover(arm: RtxArm) -> None:
-    """After an error inside a trial: rise, open and park, so the next trial can start."""
+def guarded_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any, rig: Rig,
+                  recorder: TrialRecorder | None = None) -> TrialRecord:
+    """:func:`one_trial`, with an error inside it recorded as the trial's and the arm rested."""
     try:
-        arm.lift(SAFE_HEIGHT_MM)
-        arm.open_to(GRIPPER_MAX_OPENING_MM)
-        arm.park()
-    except GrasperError as err:
-        logger.warning("could not bring the arm back to park: %s", err)
+        return one_trial(index, cfg, kb, planner, rig, recorder)
+    except GrasperError as err:  # e.g. a target out of reach: record it, go on
+        logger.warning("trial %d: %s", index, err)
+        piece, scene = rig.scene(index)
+        rig.recover()
+        return TrialRecord(index=index, piece=piece, scene=scene, success=False,
+                           outcome=f"error: {err}", refused=str(err))
 
 
 def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None = None) -> RunResult:
@@ -302,21 +253,15 @@ def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None
     if cfg.method == "grasper":
         Path(cfg.kb_dir).mkdir(parents=True, exist_ok=True)  # a new KB folder starts from the initial theory
         kb = KnowledgeBase(cfg.kb_dir, fresh=cfg.fresh)
-    planner = _planner(cfg, kb)
+    planner = make_planner(cfg, kb)
     recorder = TrialRecorder(cfg.rerun_path) if cfg.rerun_path is not None else None
     records: list[TrialRecord] = []
     prefs_before = len(kb.preferences()) if kb is not None else 0
     progress = _progress(cfg)
     try:
-        with _rig(cfg) as rig:
+        with open_rig(cfg.rig()) as rig:
             for index in range(cfg.first_trial, cfg.first_trial + cfg.trials):
-                try:
-                    record = _one_trial(index, cfg, kb, planner, rig, recorder)
-                except GrasperError as err:  # e.g. a target out of reach: record it, go on
-                    logger.warning("trial %d: %s", index, err)
-                    record = TrialRecord(index=index, piece=getattr(rig.world, "target_name", f"frame{index}"),
-                                         scene={}, success=False, outcome=f"error: {err}", refused=str(err))
-                    _recover(rig.arm)
+                record = guarded_trial(index, cfg, kb, planner, rig, recorder)
                 records.append(record)
                 if recorder is not None:
                     rate = rolling_rate([r.success for r in records])[-1]

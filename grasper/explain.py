@@ -5,10 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from grasper.errors import PlanningError
-from grasper.experiment import simulated_picture
 from grasper.kb import KnowledgeBase
 from grasper.perception import perceive
-from grasper.workcell import GRIPPER_MAX_OPENING_MM
+from grasper.rig import REST_OPENING_MM, simulated_picture
 
 __all__ = ["explain_scene"]
 
@@ -26,7 +25,7 @@ def explain_scene(*, seed: int, trial: int, kb_dir: Path, pieces: str = "train",
         out.append(f"perception outcome: {seen.outcome} (no plan)")
         return "\n".join(out)
     kb = KnowledgeBase(kb_dir)
-    kb.assert_scene(seen.objects, seen.target, GRIPPER_MAX_OPENING_MM)
+    kb.assert_scene(seen.objects, seen.target, REST_OPENING_MM)  # the rest state (grasper.rig)
     try:
         plan = kb.plan(seen.target)
     except PlanningError as err:

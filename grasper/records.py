@@ -63,6 +63,7 @@ class TrialRecord:
     proof_nodes: int = 0
     proof_depth: int = 0
     refused: str | None = None
+    unexplained: bool = False  # a violation no test within its error bound explains: nothing tuned
     timings_ms: dict[str, float] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
@@ -124,6 +125,7 @@ def summarize(trials: list[TrialRecord], preferences_learned: int) -> dict[str, 
         "failures_by_expectation": dict(failures),
         "failed_outcomes": dict(outcomes),
         "refusals": sum(r.refused is not None for r in trials),
+        "unexplained": sum(r.unexplained for r in trials),
         "stored_plan_uses": sum(r.from_stored_plan for r in trials),
         "success_by_window": [list(w) for w in windowed_success(trials)],
     }

@@ -234,6 +234,7 @@ class OverheadCamera:
         outlines_mm: Sequence[npt.ArrayLike],
         *,
         thickness_mm: float = PIECE_THICKNESS_MM,
+        frame: int | None = None,
     ) -> tuple[npt.NDArray[np.uint8], CameraCalibration]:
         """Take one picture of the pieces.
 
@@ -241,6 +242,9 @@ class OverheadCamera:
             outlines_mm: True piece outlines, each an (N,2) table-frame polygon, mm
                 (N >= 3, either orientation, no holes).
             thickness_mm: Piece thickness, mm: the top face is seen at this height.
+            frame: Fixes the picture's pixel noise by ``(seed, frame)`` (the trial index, so
+                a scene looks the same whatever was captured before); by default the
+                n-th capture's noise is fixed by ``(seed, n)``.
 
         Returns:
             ``(image, calibration)``: the (H,W) uint8 grayscale picture and the *nominal*
@@ -253,7 +257,9 @@ class OverheadCamera:
         if not (math.isfinite(thickness_mm) and thickness_mm >= 0.0):
             raise ValueError(f"thickness_mm must be finite and >= 0, got {thickness_mm!r}")
         polys = [_checked_outline(o, i) for i, o in enumerate(outlines_mm)]
-        rng = np.random.default_rng([self._seed, 1, self._captures])
+        if frame is not None and (not isinstance(frame, int) or frame < 0):
+            raise ValueError(f"frame must be an int >= 0, got {frame!r}")
+        rng = np.random.default_rng([self._seed, 1, self._captures if frame is None else frame])
         self._captures += 1
         n = self._noise
         greys = rng.uniform(n.piece_grey_min, n.piece_grey_max, size=len(polys))

@@ -10,7 +10,8 @@ from pathlib import Path
 
 import cv2
 
-from grasper.experiment import RunConfig, run_trials, simulated_picture
+from grasper.experiment import RunConfig, run_trials
+from grasper.rig import simulated_picture
 from grasper.rtx.emulator import RtxEmulator, make_backend
 
 
