@@ -19,7 +19,8 @@ open_ :-
 test(plan_is_a_dict_for_python) :-
     kb_plan(o1, P),
     assertion(is_dict(P, py)),
-    assertion(P.from_stored_plan = @(_)),
+    Stored = P.from_stored_plan,
+    assertion(( Stored == @(true) ; Stored == @(false) )),
     assertion(P.params.face_pair == "f1-f3"),
     length(P.operators, 6),
     nth0(2, P.operators, Descend),

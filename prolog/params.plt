@@ -64,8 +64,9 @@ test(shared_bound_is_the_midpoint_of_the_two_failure_points, [setup(reset_)]) :-
     post_(increasing, l_low),
     post_(decreasing, l_high),
     preference_intervals(pt, width, Ints),
-    assertion(Ints = [preference(_, l_low, mid(l_low, l_high), increasing, _),
-                      preference(_, mid(l_low, l_high), l_high, decreasing, _)]),
+    assertion(subsumes_term([preference(_, l_low, mid(l_low, l_high), increasing, _),
+                             preference(_, mid(l_low, l_high), l_high, decreasing, _)],
+                            Ints)),
     choose_(W), assertion(W =:= 40).
 
 test(a_failure_between_two_failure_points_narrows_the_shared_bound,
@@ -86,7 +87,8 @@ test(preference_at_the_high_bound_is_inconsistent_and_changes_nothing,
     post_(increasing, l_low),
     findall(I, preference(pt, width, I, _, _, _), Before),
     catch(post_(increasing, l_high), E, true),
-    assertion(E = error(domain_error(consistent_preferences, width-_), _)),
+    assertion(nonvar(E)),
+    assertion(subsumes_term(error(domain_error(consistent_preferences, width-_), _), E)),
     findall(I, preference(pt, width, I, _, _, _), After),
     assertion(After == Before),
     choose_(W), assertion(W =:= 60).

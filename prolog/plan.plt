@@ -26,8 +26,8 @@ test(operators_and_monitors_in_figure_7_form, [setup(reset_)]) :-
     nth0(2, Ops, op(descend, _, monitor(Rec, Exp, Term, Just))),
     assertion(Rec == [position(zed), force(zed)]),
     assertion(Exp == lt(force(zed), 30)),
-    assertion(Term = le(position(zed), _)),
-    assertion(Just = no_gripper_collision(g, _, _, _, _, o1)),
+    assertion(subsumes_term(le(position(zed), _), Term)),
+    assertion(subsumes_term(no_gripper_collision(g, _, _, _, _, o1), Just)),
     nth0(4, Ops, op(lift, _, monitor(_, _, _, stable_grasp(o1, _, _, _)))).
 
 test(expectations_are_checked_here, [setup(reset_)]) :-
@@ -72,10 +72,15 @@ test(refining_a_step_that_held_is_an_error,
     plan_(Id, _),
     refine_step(Id, 2, ['force(zed)'-5, 'position(zed)'-1.0], t, _, _).
 
-test(no_grasp_when_the_piece_is_too_wide, [fail]) :-
+% The scene is made in setup/1: a setup that fails is a failed test, where
+% a failure in the body would pass this [fail] test without planning.
+too_wide_scene_ :-
     reset_,
     grasper_scene:scene_assert([object(o1, [[0, 0], [200, 0], [200, 150], [0, 150]])],
-                               o1, gripper(g, 10, 90, 20, 8)),
+                               o1, gripper(g, 10, 90, 20, 8)).
+
+test(no_grasp_when_the_piece_is_too_wide, [setup(too_wide_scene_), fail]) :-
+    assertion(grasper_scene:target(o1)),
     plan_(_, _).
 
 :- end_tests(grasper_plan).

@@ -27,43 +27,49 @@ test(scene_generation_changes_with_the_scene, [setup(good_)]) :-
     scene_generation(N0), good_, scene_generation(N1),
     assertion(N1 > N0).
 
-bad_(Objs, Target, Gripper, E) :-
+% The refused scene must raise an error that Expected subsumes (nothing
+% raised, or another error, fails the test) and leave the old scene intact.
+bad_(Objs, Target, Gripper, Expected) :-
     good_,
     catch(scene_assert(Objs, Target, Gripper), E, true),
-    assertion(target(o1)), assertion(object(o2)).      % old scene intact
+    assertion(nonvar(E)),
+    assertion(subsumes_term(Expected, E)),
+    assertion(target(o1)), assertion(object(o2)),       % old scene intact
+    assertion(\+ object(o3)),
+    assertion(vertex(o1, 2, 40.0, 0.0)).
 
 test(too_few_vertices) :-
-    bad_([object(o1, [[0, 0], [1, 0]])], o1, gripper(g, 1, 90, 20, 8), E),
-    assertion(E = error(domain_error(polygon_with_3_or_more_vertices, o1), _)).
+    bad_([object(o1, [[0, 0], [1, 0]])], o1, gripper(g, 1, 90, 20, 8),
+         error(domain_error(polygon_with_3_or_more_vertices, o1), _)).
 
 test(clockwise_polygon) :-
-    bad_([object(o1, [[0, 0], [0, 10], [10, 0]])], o1, gripper(g, 1, 90, 20, 8), E),
-    assertion(E = error(domain_error(simple_ccw_polygon, o1-clockwise), _)).
+    bad_([object(o1, [[0, 0], [0, 10], [10, 0]])], o1, gripper(g, 1, 90, 20, 8),
+         error(domain_error(simple_ccw_polygon, o1-clockwise), _)).
 
 test(self_intersecting_polygon) :-
     bad_([object(o1, [[0, 0], [10, 10], [10, 0], [0, 10]])], o1,
-         gripper(g, 1, 90, 20, 8), E),
-    assertion(E = error(domain_error(simple_ccw_polygon, o1-'self-intersecting'), _)).
+         gripper(g, 1, 90, 20, 8),
+         error(domain_error(simple_ccw_polygon, o1-'self-intersecting'), _)).
 
 test(non_numeric_coordinate) :-
-    bad_([object(o1, [[0, 0], [a, 0], [0, 1]])], o1, gripper(g, 1, 90, 20, 8), E),
-    assertion(E = error(type_error(number, a), _)).
+    bad_([object(o1, [[0, 0], [a, 0], [0, 1]])], o1, gripper(g, 1, 90, 20, 8),
+         error(type_error(number, a), _)).
 
 test(duplicate_names) :-
     Sq = [[0, 0], [1, 0], [1, 1]],
-    bad_([object(o3, Sq), object(o3, Sq)], o3, gripper(g, 1, 90, 20, 8), E),
-    assertion(E = error(domain_error(unique_object_names, o3), _)).
+    bad_([object(o3, Sq), object(o3, Sq)], o3, gripper(g, 1, 90, 20, 8),
+         error(domain_error(unique_object_names, o3), _)).
 
 test(unknown_target) :-
-    bad_([object(o3, [[0, 0], [1, 0], [1, 1]])], o9, gripper(g, 1, 90, 20, 8), E),
-    assertion(E = error(existence_error(object, o9), _)).
+    bad_([object(o3, [[0, 0], [1, 0], [1, 1]])], o9, gripper(g, 1, 90, 20, 8),
+         error(existence_error(object, o9), _)).
 
 test(opening_beyond_the_maximum) :-
-    bad_([object(o3, [[0, 0], [1, 0], [1, 1]])], o3, gripper(g, 95, 90, 20, 8), E),
-    assertion(E = error(domain_error(gripper_opening_within_0_and_max, 95), _)).
+    bad_([object(o3, [[0, 0], [1, 0], [1, 1]])], o3, gripper(g, 95, 90, 20, 8),
+         error(domain_error(gripper_opening_within_0_and_max, 95), _)).
 
 test(malformed_object_spec) :-
-    bad_([blob], o3, gripper(g, 1, 90, 20, 8), E),
-    assertion(E = error(type_error(object_spec, blob), _)).
+    bad_([blob], o3, gripper(g, 1, 90, 20, 8),
+         error(type_error(object_spec, blob), _)).
 
 :- end_tests(grasper_scene).

@@ -80,7 +80,8 @@ test(syntax_error_in_learned_file_is_reported_with_its_line_and_kept,
                        format(S, "learned_generation(opening_width, 1).~nlearned_order(opening_width, [a, ).~n", []),
                        close(S)),
     catch(learned_load(grasper_domain, D), E, true),
-    assertion(E = error(kb_error(_, 2, _), _)),
+    assertion(nonvar(E)),
+    assertion(subsumes_term(error(kb_error(_, 2, _), _), E)),
     prefs_(N1), assertion(N1 == N0),            % what was in memory is kept
     dir_files_(D, Files),
     assertion(\+ memberchk('learned.pl', Files)),
@@ -94,7 +95,8 @@ test(unknown_parameter_in_learned_file_is_an_error_with_its_line,
                        format(S, "learned_order(opening_width, []).~nlearned_preference(nope, p1, increasing, l_low, origin(t, e, x)).~n", []),
                        close(S)),
     catch(learned_load(grasper_domain, D), E, true),
-    assertion(E = error(kb_error(_, 2, _), _)).
+    assertion(nonvar(E)),
+    assertion(subsumes_term(error(kb_error(_, 2, _), _), E)).
 
 test(fresh_sets_the_learned_file_aside_and_resets, [setup(reset_)]) :-
     tmp_kb_(D), scene_, learn_once_,

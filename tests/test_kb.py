@@ -85,6 +85,22 @@ def test_refine_tunes_opening_width_and_persists(kb: KnowledgeBase, tmp_path: Pa
     assert "distance_to_closest_object" in kb.rules_text("opening_width")
 
 
+def test_stub_at_the_widest_opening_without_neighbour_is_unexplained(kb: KnowledgeBase) -> None:
+    first = kb.refine(kb.plan("o1"), 2, STUB, trial_id=1)
+    assert first.unexplained is False and first.tuned == (("opening_width", "increase"),)
+    assert first.suspect_ranking and "plausibly falsified" in first.suspect_ranking[0]
+    wide = kb.plan("o1")
+    assert wide.params["opening_width_mm"] == pytest.approx(90.0)
+    ref = kb.refine(wide, 2, STUB, trial_id=2)
+    assert ref.unexplained is True
+    assert ref.tuned == () and ref.preferences == () and ref.tuning_id is None
+    assert ref.notes and ref.notes[0].startswith("unexplained: no test under no_gripper_collision")
+    assert len(ref.suspect_ranking) == 3
+    assert all("not within its error bound" in line for line in ref.suspect_ranking)
+    assert ref.tuning_proof_text.startswith("unexplained: ")
+    assert len(kb.preferences()) == 1  # nothing learned
+
+
 def test_reload_gives_the_same_choices(kb: KnowledgeBase, tmp_path: Path) -> None:
     plan = kb.plan("o1")
     kb.refine(plan, 2, STUB, trial_id=1)
@@ -140,8 +156,14 @@ def test_bad_requests(kb: KnowledgeBase, tmp_path: Path) -> None:
         KnowledgeBase(tmp_path / "missing")
 
 
-def test_repository_kb_is_never_written(kb: KnowledgeBase) -> None:
-    before = sorted(p.name for p in REPO_KB.iterdir())
-    kb.refine(kb.plan("o1"), 2, STUB, trial_id=3)
-    assert sorted(p.name for p in REPO_KB.iterdir()) == before
-    assert not (REPO_KB / "learned.pl").exists() or "learned.pl" in before
+def _files(folder: Path) -> dict[str, tuple[bytes, int]]:
+    return {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in folder.iterdir() if p.is_file()}
+
+
+def test_repository_kb_is_never_written(kb: KnowledgeBase, tmp_path: Path) -> None:
+    before = _files(REPO_KB)
+    names = sorted(p.name for p in REPO_KB.iterdir())
+    ref = kb.refine(kb.plan("o1"), 2, STUB, trial_id=3)
+    assert ref.learned_file.parent == tmp_path and ref.learned_file.is_file()  # it did write
+    assert sorted(p.name for p in REPO_KB.iterdir()) == names  # nothing added or removed
+    assert _files(REPO_KB) == before                            # nothing rewritten

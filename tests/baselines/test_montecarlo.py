@@ -11,6 +11,7 @@ from grasper.baselines import MonteCarloBaseline
 from grasper.baselines.montecarlo import candidate_openings, score_candidate
 from grasper.baselines.noise import band_extent, draw_noise
 from grasper.baselines.plan import face_candidates
+from grasper.errors import PlanningError
 
 from .scenes import rectangle, trapezoid
 
@@ -55,5 +56,5 @@ def test_same_seed_same_plan_and_refusal_when_nothing_passes() -> None:
     a = MonteCarloBaseline(seed=4).plan(scene[:1], "o1", 10.0)
     b = MonteCarloBaseline(seed=4).plan(scene[:1], "o1", 10.0)
     assert a.params == b.params
-    with pytest.raises(Exception, match="no sampled world"):
+    with pytest.raises(PlanningError, match="no sampled world"):
         MonteCarloBaseline(seed=4).plan(scene, "o1", 10.0)

@@ -35,10 +35,8 @@ def test_malformed_images(image: object, message: str) -> None:
 
 
 def test_perception_error_is_a_grasper_error_when_available() -> None:
-    try:
-        from grasper.errors import GrasperError
-    except ImportError:  # pragma: no cover - before grasper/errors.py exists
-        pytest.skip("grasper/errors.py not present")
+    from grasper.errors import GrasperError  # no skip: grasper/errors.py exists
+
     assert issubclass(PerceptionError, GrasperError)
 
 

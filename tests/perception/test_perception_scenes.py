@@ -121,7 +121,7 @@ def test_tighter_limit_needs_more_vertices() -> None:
     loose = perceive(image, cal, hausdorff_limit_mm=2.0).objects[0]
     tight = perceive(image, cal, hausdorff_limit_mm=0.8).objects[0]
     assert tight.n > loose.n
-    assert tight.hausdorff_mm <= 0.8 < 2.0
+    assert tight.hausdorff_mm <= 0.8 and loose.hausdorff_mm <= 2.0
 
 
 def test_empty_workspace() -> None:

@@ -138,12 +138,11 @@ def test_toggle_mode_driver(emulator: RtxEmulator, standin: KinematicArm) -> Non
 
 
 def test_descent_onto_a_piece_on_the_mujoco_workcell() -> None:
-    sim = pytest.importorskip("grasper.sim")
-    if not hasattr(sim, "Workcell"):
-        pytest.skip("grasper.sim has no Workcell yet")
     from shapely.geometry import Polygon
 
-    wc = sim.Workcell(0)
+    from grasper.sim import Workcell  # no skip: the workcell exists, a broken one must fail
+
+    wc = Workcell(0)
     cx, cy = WORKSPACE_CENTER_MM
     polys = [Polygon(o) for o in wc.piece_outlines_mm()]
     target = min(polys, key=lambda p: math.hypot(p.centroid.x - cx, p.centroid.y - cy))

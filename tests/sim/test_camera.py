@@ -32,12 +32,14 @@ def test_different_seed_different_noise_and_errors() -> None:
 
 def test_each_capture_has_fresh_pixel_noise_but_the_same_workcell() -> None:
     cam = OverheadCamera(3)
+    workcell = cam.true_calibration
     first, _ = cam.capture([SQUARE])
     second, _ = cam.capture([SQUARE])
     diff = first.astype(int) - second.astype(int)
     assert np.count_nonzero(diff) > 0.5 * diff.size  # noise of sigma 3 grey levels
     assert abs(diff.mean()) < 1.0 and 3.0 < diff[:50, :50].std() < 6.0  # sqrt(2) * 3
-    assert cam.true_calibration == cam.true_calibration  # fixed per workcell
+    assert cam.true_calibration == workcell == OverheadCamera(3).true_calibration  # fixed per workcell
+    assert workcell != OverheadCamera(4).true_calibration
 
 
 def test_returns_the_nominal_calibration_and_a_uint8_image() -> None:
