@@ -38,6 +38,17 @@ def _add_run_options(p: argparse.ArgumentParser, *, trials: int) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
+def _int_list(text: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
+
+
+def _word_list(text: str) -> tuple[str, ...]:
+    return tuple(x.strip() for x in text.split(",") if x.strip())
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="grasper",
@@ -73,6 +84,31 @@ def build_parser() -> argparse.ArgumentParser:
 
     sub.add_parser("emulator", help="run the emulated RTX controller on a pseudo-terminal and print its path",
                    add_help=False)
+
+    p = sub.add_parser("compare", help="the paired evaluation: learning vs --no-learn (and baselines) on the same seeded scenes",
+                       description="Run the same seeded scene sequence with learning and with learning off from the "
+                       "initial KB (the fixed baseline), optionally with the design.md baselines, for several workcell "
+                       "seeds; then the learned KBs with learning off on held-out pieces against the initial KB. "
+                       "Prints the paired table (success with 95%% Wilson intervals, failures by expectation and by "
+                       "outcome, trials to a rolling 90%%, preferences learned, tunings), writes the JSON and a plot "
+                       "of the learning curves with their bands.")
+    p.add_argument("--seeds", type=_int_list, default=(1, 2, 3, 4, 5), metavar="S,S,...",
+                   help="workcell seeds (default 1,2,3,4,5)")
+    p.add_argument("--trials", type=int, default=60, metavar="N", help="trials a run (default %(default)s)")
+    p.add_argument("--clutter", type=_word_list, default=("low",), metavar="LEVEL,...",
+                   help="clutter levels: none, low, high (default low)")
+    p.add_argument("--pieces", type=_word_list, default=("train",), metavar="SET,...",
+                   help="piece sets to learn on: train, heldout or a folder (default train)")
+    p.add_argument("--transfer", default="heldout", metavar="SET|none",
+                   help="piece set for the transfer rows, learned KB vs initial KB, no learning (default heldout)")
+    p.add_argument("--transfer-trials", type=int, metavar="N", help="trials of a transfer run (default: --trials)")
+    p.add_argument("--baselines", type=_word_list, default=(), metavar="NAME,...|all",
+                   help="also run these design.md baselines: guaranteed, montecarlo, tabular, or all")
+    p.add_argument("--piece-size", type=float, default=60.0, metavar="MM", help="longest side of imported pieces")
+    p.add_argument("--workers", type=int, default=0, metavar="N", help="worker processes (default: one per core)")
+    p.add_argument("--json", type=Path, default=RECORDINGS / "compare.json", metavar="FILE",
+                   help="the comparison document (default %(default)s); the plot is written beside it as .png")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     p = sub.add_parser("bench", help="timings and learning figures against the baselines")
     p.add_argument("--quick", action="store_true", help="fewer trials (a smoke run)")

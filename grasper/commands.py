@@ -10,7 +10,7 @@ from typing import Any
 
 from grasper.errors import GrasperError
 
-__all__ = ["trials", "demo", "explain", "repl", "bench", "closing_table"]
+__all__ = ["trials", "demo", "explain", "repl", "compare", "bench", "closing_table"]
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 
@@ -109,6 +109,27 @@ def repl(args: argparse.Namespace) -> int:
     kb = KnowledgeBase(args.kb)
     records = json.loads(Path(args.records).read_text()) if args.records else None
     kb.toplevel(records)
+    return 0
+
+
+def compare(args: argparse.Namespace) -> int:
+    """`grasper compare`: the paired evaluation, as a table, a JSON document and a plot."""
+    from grasper.compare import BASELINES, CompareConfig, format_table, plot_curves, run_compare, write_json
+
+    baselines = BASELINES if tuple(args.baselines) == ("all",) else tuple(args.baselines)
+    try:
+        cfg = CompareConfig(seeds=tuple(args.seeds), trials=args.trials, clutter=tuple(args.clutter),
+                            pieces=tuple(args.pieces),
+                            transfer=None if args.transfer in ("none", "") else args.transfer,
+                            transfer_trials=args.transfer_trials, baselines=baselines,
+                            piece_size_mm=args.piece_size, workers=args.workers, progress=not args.no_progress)
+        doc = run_compare(cfg)
+    except (GrasperError, ValueError, OSError) as err:
+        print(f"grasper: {err}", file=sys.stderr)
+        return 2
+    print(format_table(doc))
+    path = write_json(doc, args.json)
+    print(f"\nJSON: {path}\nplot: {plot_curves(doc, path.with_suffix('.png'))}")
     return 0
 
 
