@@ -110,7 +110,14 @@ class Verdict:
 
 @dataclass(frozen=True, slots=True)
 class Refinement:
-    """The outcome of tuning after a violated expectation (already persisted)."""
+    """The outcome of tuning after a violated expectation (already persisted).
+
+    ``unexplained`` is true when PS_up of the justification could not be proved and no
+    test under it was within the error bound of its data approximations: nothing was
+    tuned (``tuned == ()``, ``tuning_id is None``) and ``notes`` says why.
+    ``suspect_ranking`` has one line per test the tuner ranked (margin, error bound,
+    margin/bound, most suspect first) whenever it had to rank them; else it is empty.
+    """
 
     tuning_id: str | None
     target: str
@@ -120,6 +127,8 @@ class Refinement:
     preferences: tuple[str, ...]
     notes: tuple[str, ...]
     learned_file: Path
+    unexplained: bool = False
+    suspect_ranking: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -288,6 +297,8 @@ class KnowledgeBase:
             preferences=tuple(d["preferences"]),
             notes=tuple(d["notes"]),
             learned_file=Path(d["learned_file"]),
+            unexplained=bool(d["unexplained"]),
+            suspect_ranking=tuple(str(line) for line in d["suspect_ranking"]),
         )
 
     def preferences(self) -> list[Preference]:

@@ -9,6 +9,7 @@
             parameter_candidates/3,     % ?Name, ?Goal, ?Candidate
             % Declarations of the foreign (geometry) predicates
             data_approximate/2,         % +Goal, -Quantity
+            data_approximation_bound/3, % +Goal, +Quantity, -Bound
             influence/4,                % +Goal, -Out, -In, -Sign
             test_definition/2           % +Goal, -Comparison
           ]).
@@ -19,7 +20,8 @@
 
 :- dynamic
     face_pair_memo_/10,     % Generation, O, F1, F2, Angle, Overlap, Sep, X, Y, A
-    face_pairs_done_/2.     % Generation, O
+    face_pairs_done_/2,     % Generation, O
+    error_bound_cache_/2.   % Unit, Bound (grasper.perception.error_bounds)
 
 /** <module> The grasping domain theory
 
@@ -28,7 +30,9 @@ Horn clauses for grasp_object/2 and its subgoals, stored as
 calculation predicates of grasper_qcalc and comparisons through its test
 predicates; numeric geometry comes from `grasper.geometry` (shapely) through
 py_call.  Each foreign predicate declares its data-approximate outputs
-(data_approximate/2) and its qualitative influences (influence/4).
+(data_approximate/2), their error bounds (data_approximation_bound/3, used
+only when a failure is explained) and its qualitative influences
+(influence/4).
 Thresholds are named facts with their units.
 
 The plan: choose a face pair (parameter grasp_faces), compute the grasp
@@ -266,6 +270,33 @@ data_approximate(face_separation(_, _, _, Sep), Sep).
 data_approximate(grasp_point(_, _, _, X, Y), Q) :- member(Q, [X, Y]).
 data_approximate(grasp_angle(_, _, _, A), A).
 data_approximate(chosen_grasp_faces(_, _, _, _, Ang), Ang).
+
+%!  data_approximation_bound(+Goal, +Quantity, -Bound:number) is semidet.
+%
+%   Bound is the error bound of the DA output Quantity of leaf Goal, in
+%   Quantity's own units: how far the sensed value may lie from the real
+%   one.  Positions, spans and distances (mm) share perception's position
+%   bound, angles (deg) its angle bound; both are derived and documented in
+%   `grasper/perception/error_bounds.py` from perception's and the camera
+%   calibration's own documentation (never the simulator).  Read only by the
+%   tuner when it explains a failure (prolog/tune.pl), never while planning.
+
+data_approximation_bound(G, Q, B) :-
+    data_approximate(G, Q), !,
+    (   da_unit_(G, deg) -> Unit = deg ; Unit = mm ),
+    error_bound_(Unit, B).
+
+da_unit_(face_pair(_, _, _, _), deg).
+da_unit_(grasp_angle(_, _, _, _), deg).
+da_unit_(chosen_grasp_faces(_, _, _, _, _), deg).
+
+error_bound_(Unit, B) :-
+    (   error_bound_cache_(Unit, B0)
+    ->  B = B0
+    ;   py_call('grasper.perception.error_bounds':bound(Unit), B0),
+        assertz(error_bound_cache_(Unit, B0)),
+        B = B0
+    ).
 
 %!  influence(+Goal, -Out, -In, -Sign) is nondet.
 %

@@ -137,6 +137,74 @@ test(too_wide_stub_on_neighbour_posts_decreasing_preference_between_failures,
     assertion(W3 > Wmin + 1.0), assertion(W3 < Whigh - 1.0),
     assertion(abs(W3 - (Wmin + Whigh) / 2) < 1.0e-6).
 
+% Suspects (issue 9): relative margins and unexplained failures -----------
+
+% The isolated piece with a neighbour 28 mm from the grasp point: both
+% clearances of the descent are within the position error bound.
+near_neighbour_scene_ :-
+    ellipse_(330, 0, Vs),
+    grasper_scene:scene_assert(
+        [ object(o1, Vs),
+          object(o2, [[310, 28], [350, 28], [350, 48], [310, 48]]) ],
+        o1, gripper(g, 10, 90, 20, 8)).
+
+position_bound_(B) :-
+    grasper_domain:data_approximation_bound(
+        distance_to_closest_object(o, 0, 0, 0, 20, r), r, B).
+
+test(position_and_angle_bounds_are_declared_beside_data_approximate) :-
+    position_bound_(B),
+    assertion(number(B)), assertion(B > 0),
+    grasper_domain:data_approximation_bound(face_pair(o, f1, f2, a), a, BA),
+    assertion(number(BA)), assertion(BA > 0),
+    assertion(\+ grasper_domain:data_approximation_bound(face(o, f1, 0, 0, 1, 1), 0, _)).
+
+test(both_ways_object_test_within_its_bound_is_the_suspect, [setup(reset_)]) :-
+    near_neighbour_scene_,
+    plan_(Id, _, _),
+    descend_stub_(Id, refinement(TId, Tuning, Posted)),
+    assertion(TId \== none),
+    Tuning = tuning(Target, [Proof], Tuned, _),
+    assertion(Tuned == [opening_width-increase]),
+    assertion(Posted = [posted(opening_width, increase, _)]),
+    % the object clearance at margin 0 first, the neighbour's within its
+    % bound too but further from its boundary
+    Proof = proof(most_suspect(Target, relative_margin(M0, B0, R0)),
+                  suspect_ranking(Ranking), _),
+    position_bound_(B),
+    assertion(M0 =:= 0), assertion(B0 =:= B), assertion(R0 =:= 0),
+    last(Ranking, _-relative_margin(MN, BN, RN)),
+    assertion(BN =:= B), assertion(MN > 0), assertion(RN > 0), assertion(RN =< 1).
+
+test(wide_opening_stub_without_neighbour_is_unexplained, [setup(reset_)]) :-
+    % the case of issue 9: after the increase the fingers open 90 mm, no
+    % neighbour in the pad band; the object clearances are far outside
+    % their bound, so no test is suspect and nothing is tuned
+    isolated_scene_,
+    plan_(Id1, _, _),
+    descend_stub_(Id1, _),
+    plan_(Id2, W2, _),
+    assertion(abs(W2 - 90.0) < 1.0e-9),
+    findall(P, grasper_params:preference(grasper_domain, _, P, _, _, _), Prefs0),
+    findall(T, grasper_plan:tuning_record(grasper_domain, T, _, _), Tunings0),
+    grasper_plan:refine_step(Id2, 2, ['force(zed)'-60, 'position(zed)'-6.0],
+                             trial_issue9, refinement(TId, Tuning, Posted), Notes),
+    assertion(TId == none), assertion(Posted == []),
+    assertion(Tuning = unexplained(no_gripper_collision(_, _, _, _, _, _), _, _)),
+    Tuning = unexplained(_, Ranking, _),
+    position_bound_(B),
+    forall(member(_-relative_margin(M, BT, R), Ranking),
+           ( assertion(BT =:= B), assertion(M > BT), assertion(R > 1) )),
+    grasper_tune:suspect_ranking_lines(Tuning, Lines),
+    assertion(once(( member(L, Lines), sub_string(L, 0, _, _, "le(53,1e+06)") ))),
+    Notes = [Note],
+    assertion(sub_string(Note, 0, _, _,
+                         "unexplained: no test under no_gripper_collision is within its error bound (closest: ")),
+    findall(P, grasper_params:preference(grasper_domain, _, P, _, _, _), Prefs1),
+    findall(T, grasper_plan:tuning_record(grasper_domain, T, _, _), Tunings1),
+    assertion(Prefs1 == Prefs0),
+    assertion(Tunings1 == Tunings0).
+
 % (c) -----------------------------------------------------------------------
 
 % First pair in enumeration order: f1-f3, 5.7 deg apart; f2-f4 are parallel.

@@ -21,6 +21,7 @@
                quality_breakpoints/3, eval_expr/5]).
 :- use_module(grasper_prolog(store)).
 :- use_module(grasper_prolog(repl)).
+:- use_module(grasper_prolog(tune), [suspect_ranking_lines/2]).
 
 :- dynamic kb_dir_/1.           % KbDir of the open knowledge base
 
@@ -174,17 +175,25 @@ kb_check(Id, Step, Readings, py{ok: @(Ok), expectation: E, step: Step}) :-
 %   Tune after a violated expectation of Step, post the preferences and
 %   save the learned file.  Refinement has `tuning_id`, `target`,
 %   `tuning_text`, `tuning_graph`, `tuned` (list of `[Param, Direction]`),
-%   `preferences` (texts of the posted ones), `notes`, `learned_file`.
+%   `preferences` (texts of the posted ones), `notes`, `learned_file`,
+%   `unexplained` (boolean: no test under the justification was within
+%   its error bound, so nothing was tuned; grasper_tune) and
+%   `suspect_ranking` (one text per ranked test, most suspect first, when
+%   the tuner had to rank them; else empty).
 
 kb_refine(Id, Step, Readings, Trial, py{tuning_id: TId, target: Target,
                                        tuning_text: Text,
                                        tuning_graph: py{ids: Ids, labels: Ls,
                                                         edges: Es},
                                        tuned: Tuned, preferences: Prefs,
-                                       notes: Notes, learned_file: File}) :-
+                                       notes: Notes, learned_file: File,
+                                       unexplained: @(Unexplained),
+                                       suspect_ranking: Ranking}) :-
     must_be(atomic, Trial),
     theory_(T),
     refine_step(Id, Step, Readings, Trial, refinement(TId, Tuning, Posted), Notes),
+    (   Tuning = unexplained(_, _, _) -> Unexplained = true ; Unexplained = false ),
+    suspect_ranking_lines(Tuning, Ranking),
     tuning_text(Tuning, Text),
     tuning_graph(Tuning, Ids, Ls, Es0), maplist(edge_, Es0, Es),
     (   Tuning = tuning(Tg, _, _, _) -> goal_label(Tg, Target) ; Target = "" ),

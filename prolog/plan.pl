@@ -20,7 +20,7 @@
 :- use_module(library(lists), [member/2, nth0/3, append/3]).
 :- use_module(grasper_prolog(ebg),
               [ebg/5, prove_condition/3, proof_goal/2, proof_children/2]).
-:- use_module(grasper_prolog(tune), [tune/5]).
+:- use_module(grasper_prolog(tune), [tune/5, unexplained_summary/2]).
 :- use_module(grasper_prolog(params),
               [post_preference/7, eval_expr/5, preference_intervals/3]).
 :- use_module(grasper_prolog(qcalc), [test_goal/1]).
@@ -232,7 +232,12 @@ op_text_(ge, >=).
 %   Refinement is `refinement(TuningId, Tuning, Posted)` with Tuning from
 %   grasper_tune:tune/5 (or `none` if no parameter can be tuned) and Posted
 %   the list of `posted(Param, Direction, PrefId)`; Notes lists strings
-%   about preferences that could not be posted (inconsistent ones).
+%   about preferences that could not be posted (inconsistent ones).  An
+%   *unexplained* failure (Tuning `unexplained(Goal, Ranking, Values)`: no
+%   test under the justification is within its error bound, see
+%   grasper_tune) tunes nothing, posts nothing and keeps no tuning record
+%   (TuningId `none`); its one note starts with "unexplained:" and names
+%   the closest test, its margin and its bound.
 %
 %   @error domain_error(violated_expectation, Step) if the expectation holds.
 
@@ -244,11 +249,17 @@ refine_step(Id, Step, Readings, Trial, refinement(TId, Tuning, Posted), Notes) :
     nth0(Step, GenOps, op(_, _, monitor(_, _, _, Just))),
     (   tune(T, Proof, GenProof, Just, Tuning0)
     ->  Tuning = Tuning0,
-        new_tuning_id_(T, TId),
-        assertz(tuning_(T, TId, Trial, Tuning)),
-        Tuning = tuning(_, _, Tuned, _),
-        Origin = origin(trial(Trial), expectation(Text, Readings), tuning(TId)),
-        foldl(post_(T, Id, Origin), Tuned, []-[], Posted-Notes)
+        (   Tuning = unexplained(_, _, _)
+        ->  TId = none, Posted = [],
+            unexplained_summary(Tuning, Summary),
+            string_concat("unexplained: ", Summary, Note),
+            Notes = [Note]
+        ;   new_tuning_id_(T, TId),
+            assertz(tuning_(T, TId, Trial, Tuning)),
+            Tuning = tuning(_, _, Tuned, _),
+            Origin = origin(trial(Trial), expectation(Text, Readings), tuning(TId)),
+            foldl(post_(T, Id, Origin), Tuned, []-[], Posted-Notes)
+        )
     ;   Tuning = none, TId = none, Posted = [],
         Notes = ["no tunable parameter supports the violated expectation"]
     ).

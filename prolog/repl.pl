@@ -20,6 +20,8 @@
 :- use_module(grasper_prolog(params),
               [preference_intervals/3, parameter_rule/6]).
 :- use_module(grasper_prolog(messages), []).
+:- use_module(grasper_prolog(tune),
+              [suspect_ranking_lines/2, unexplained_summary/2]).
 
 /** <module> Readable proofs, tuning proofs, preferences and rules
 
@@ -98,18 +100,35 @@ pairs_([I-L|T], [I|Is], [L|Ls]) :- pairs_(T, Is, Ls).
 %!  tuning_text(+Tuning, -Text:string) is det.
 %
 %   The tuning proof, one conclusion per line with its rule category,
-%   followed by the tuned parameters and the values of the quantities used.
+%   followed by the tuned parameters, the suspect ranking if the tuner
+%   had to rank the tests (margin, error bound, ratio; grasper_tune) and
+%   the values of the quantities used.  An unexplained failure gives its
+%   summary and the ranking.
 
 tuning_text(none, "no tuning proof (no tunable parameter)") :- !.
+tuning_text(Tuning, Text) :-
+    Tuning = unexplained(_, _, _), !,
+    unexplained_summary(Tuning, Summary),
+    suspect_ranking_lines(Tuning, Lines),
+    with_output_to(string(Text),
+                   ( format("unexplained: ~s~ntuned: []~n", [Summary]),
+                     ranking_lines_(Lines) )).
 tuning_text(tuning(Target, Proofs, Tuned, Values), Text) :-
+    suspect_ranking_lines(tuning(Target, Proofs, Tuned, Values), Lines),
     with_output_to(string(Text),
                    ( goal_label(Target, TL),
                      format("PS_up(~s)~n", [TL]),
                      forall(member(P, Proofs), tuning_lines_(P, 1)),
                      format("tuned: ~q~n", [Tuned]),
+                     ranking_lines_(Lines),
                      used_values_(Proofs, Values, Used),
                      format("quantities: ~W~n",
                             [Used, [quoted(true), float_format('~4g')]]) )).
+
+ranking_lines_([]) :- !.
+ranking_lines_(Lines) :-
+    format("suspects (margin, error bound, margin/bound; most suspect first):~n"),
+    forall(member(L, Lines), format("  ~s~n", [L])).
 
 tuning_lines_(proof(C, Cat, Ps), D) :-
     goal_label(C, L), Ind is D * 2,
@@ -127,6 +146,11 @@ sub_term_atom_(A, T) :- sub_term(S, T), S == A, !.
 %   The tuning proof as a graph (as proof_graph/4).
 
 tuning_graph(none, [], [], []) :- !.
+tuning_graph(unexplained(Just, Ranking, _), Ids, Labels, Edges) :- !,
+    findall(proof(G, RM, []), member(G-RM, Ranking), Ps),
+    Root = proof(unexplained(Just), no_test_within_its_error_bound, Ps),
+    graph_(Root, tuning_label_, none, 0, _, Ns, [], Edges, []),
+    pairs_(Ns, Ids, Labels).
 tuning_graph(tuning(Target, Proofs, _, _), Ids, Labels, Edges) :-
     Root = proof(ps_up(Target), root, Proofs),
     graph_(Root, tuning_label_, none, 0, _, Ns, [], Edges, []),

@@ -1,6 +1,9 @@
 :- module(grasper_tune,
           [ tune/5,                     % +Theory, +Proof, +GenProof, +Justification, -Tuning
-            tuning_quantity_values/2    % +Tuning, -Values
+            tuning_quantity_values/2,   % +Tuning, -Values
+            suspect_ranking/2,          % +Tuning, -Ranking
+            suspect_ranking_lines/2,    % +Tuning, -Lines
+            unexplained_summary/2       % +Tuning, -Text
           ]).
 :- use_module(library(apply), [maplist/3, maplist/4, foldl/4, include/3]).
 :- use_module(library(lists), [member/2, append/3, nth1/3]).
@@ -46,16 +49,45 @@ probability of success of that goal, PS_up, by moving a plan parameter.
        PQ-(., q) (an antecedent whose own tests disagree could otherwise pass).
   4. The (parameter, direction) pairs are the uses of Q_up/Q_down <= PP.
 
-**Most suspect test.**  When PS_up of the justification cannot be proved
-for any parameter (typically because its tests pull one parameter both
-ways: clearing the object wants a wider opening, clearing a neighbour a
-narrower one), the tuner does not give up.  Under the monotone error model
-of data approximations (paper 2.1) the test closest to its boundary in the
-specific proof is the one most probably falsified by the real world, so the
-test leaves under the justification are ranked by their margin (Big -
-Small in the specific proof, in the tests' own units) and the tuning proof
-is built for the first one, in that order, for which PS_up can be proved.
-The result records the ranking.  Nothing else chooses the parameter.
+**Most suspect test: relative margins (paper 2.1).**  When PS_up of the
+justification cannot be proved for any parameter (typically because its
+tests pull one parameter both ways: clearing the object wants a wider
+opening, clearing a neighbour a narrower one), the tuner asks which test
+under the justification the real world most probably falsified.  Sensed
+values are external data approximations whose error, under the paper's
+model, is ever less probable the larger it is; so what makes a test
+suspect is its margin *relative to the error bound of the DA quantities it
+depends on*, not its raw margin:
+
+  - margin M: Big - Small of the test in the specific proof (its units);
+  - bound of an argument: the largest declared bound among the DA
+    quantities it is or depends on through the influence chains above
+    (0 if none; `unknown` if one of them has no declared bound); the
+    bound of a DA quantity comes from the theory's
+    `data_approximation_bound(Goal, Quantity, Bound)` beside its
+    `data_approximate/2`, in the quantity's own units;
+  - bound B of the test: the sum of the bounds of its two sides (Small and
+    Big); relative margin R = M / B.
+  - the test is *plausibly falsified* iff B > 0 and M =< B (R =< 1), or B
+    is `unknown` (nothing rules it out).  A test with B = 0 depends on no
+    data approximation and is never a suspect.
+
+Suspects are tried in order of R (smallest first; tests with an unknown
+bound after those with a known one, by M), and the tuning proof is built
+for the first one whose PS_up can be proved; the proof records the whole
+ranking as `Test-relative_margin(M, B, R)` (R `infinite` when B = 0).  If
+no test under the justification is plausibly falsified the failure is
+*unexplained*: nothing is tuned, and tune/5 returns
+`unexplained(Justification, Ranking, Values)` instead.  Nothing else
+chooses the parameter.
+
+The bounds combine as a first-order approximation: influence chains carry
+signs, not gains, so a bound passes along a chain unchanged (exact for
+sum/dif/same/neg, conservative for half and for times by a factor of
+magnitude at most 1, optimistic for larger factors); errors of several DA
+quantities behind one side are not added (a side is as uncertain as its
+worst input), while the two sides of a test, usually sensed apart (the
+object and a neighbour, or a reading and a parameter), are added.
 */
 
 %!  tune(+Theory, +Proof, +GenProof, +Justification, -Tuning) is semidet.
@@ -63,9 +95,14 @@ The result records the ranking.  Nothing else chooses the parameter.
 %   Tuning is `tuning(Target, TuningProof, Tuned, Quantities)`: the goal
 %   whose PS_up was proved (the justification or its most suspect test),
 %   the proof term, the list of `Param-Direction` (`increase`/`decrease`)
-%   and the `Name=Value` list of the quantities' specific values.
-%   Justification is the general goal (a subterm of GenProof) that
-%   justified the failed expectation.  Fails if no parameter can be tuned.
+%   and the `Name=Value` list of the quantities' specific values.  Or,
+%   when PS_up of the justification cannot be proved and no test under it
+%   is plausibly falsified (see the module doc), `unexplained(Goal,
+%   Ranking, Quantities)`: nothing is to be tuned.  Justification is the
+%   general goal (a subterm of GenProof) that justified the failed
+%   expectation.  Fails if no parameter can be tuned otherwise (no test
+%   under the justification, or no plausible suspect whose PS_up can be
+%   proved).
 
 tune(T, Proof, GenProof, Just, Tuning) :-
     gensym(tune_, S),
@@ -79,7 +116,7 @@ cleanup_(S) :-
     retractall(infdef_(S, _, _, _)), retractall(da_(S, _, _)),
     retractall(pp_(S, _, _)), retractall(value_(S, _, _)).
 
-tune_(S, T, Proof, GenProof, Just0, tuning(Target, TP, Tuned, Values)) :-
+tune_(S, T, Proof, GenProof, Just0, Tuning) :-
     copy_term(GenProof-Just0, GP-Just),
     flatten_(GP, Proof, T, Nodes, []),
     term_variables(GP-Just, Vars),
@@ -89,21 +126,23 @@ tune_(S, T, Proof, GenProof, Just0, tuning(Target, TP, Tuned, Values)) :-
     record_marks_(S, T, Nodes),
     once(( member(n(JId, JG, _, _, _), Nodes), JG == Just )),
     (   ps_up_all_(S, T, JId, Proofs, Tuned0), Proofs \== []
-    ->  Target = Just, TP = Proofs, Tuned = Tuned0
+    ->  findall(Q=V, value_(S, Q, V), Values),
+        Tuning = tuning(Just, Proofs, Tuned0, Values)
     ;   suspects_(S, T, JId, Nodes, Ranked),
-        member(Margin-TId, Ranked),
-        ps_up_all_(S, T, TId, Proofs, Tuned), Proofs \== [], !,
-        node_(S, TId, TG, _, _),
-        Target = TG,
-        pairs_ranking_(S, Ranked, Ranking),
-        TP = [proof(most_suspect(TG, Margin), suspect_ranking(Ranking), Proofs)]
-    ),
-    findall(Q=V, value_(S, Q, V), Values).
+        Ranked \== [],
+        findall(G-RM, member(s(_, _, G, RM), Ranked), Ranking),
+        findall(Q=V, value_(S, Q, V), Values),
+        (   member(s(_, TId, TG, RM), Ranked), plausible_(RM),
+            ps_up_all_(S, T, TId, Proofs, Tuned), Proofs \== []
+        ->  Tuning = tuning(TG, [proof(most_suspect(TG, RM),
+                                       suspect_ranking(Ranking), Proofs)],
+                            Tuned, Values)
+        ;   \+ ( member(s(_, _, _, RM), Ranked), plausible_(RM) )
+        ->  Tuning = unexplained(Just, Ranking, Values)
+        )
+    ).
 
 name_quantity_(V, N, N1) :- format(atom(V), 'Q~d', [N]), N1 is N + 1.
-
-pairs_ranking_(S, Ranked, Ranking) :-
-    findall(G-M, ( member(M-Id, Ranked), node_(S, Id, G, _, _) ), Ranking).
 
                  /*******************************
                  *        PROOF STRUCTURE       *
@@ -299,11 +338,22 @@ approx_(S, G, small, Small, Big,
                  *           SUSPECTS           *
                  *******************************/
 
+% suspects_(+S, +T, +JId, +Nodes, -Ranked): the tests under JId as
+% s(Key, Id, GenGoal, relative_margin(M, B, R)), most suspect first (the
+% module doc): plausible ones by R, then those of unknown bound by M, then
+% the others by R, those of bound 0 last.  The sort is stable, so ties keep
+% the proof's order.
 suspects_(S, T, JId, Nodes, Ranked) :-
     findall(Id, test_under_(S, JId, Id), Ids),
-    findall(M-Id, ( member(Id, Ids), member(n(Id, _, SG, _, _), Nodes),
-                    spec_margin_(T, SG, M) ), Pairs),
-    keysort(Pairs, Ranked).
+    findall(Key-s(Key, Id, G, RM),
+            ( member(Id, Ids), member(n(Id, G, SG, _, _), Nodes),
+              spec_margin_(T, SG, M),
+              test_bound_(S, T, G, B),
+              relative_margin_(M, B, RM),
+              rank_key_(RM, Key) ),
+            Pairs),
+    keysort(Pairs, Sorted),
+    pairs_values(Sorted, Ranked).
 
 test_under_(S, Id, Id) :- node_(S, Id, _, test, _).
 test_under_(S, Id, T) :- node_(S, Id, _, rule, Cs), member(C, Cs), test_under_(S, C, T).
@@ -313,8 +363,130 @@ spec_margin_(T, SG, M) :-
     ;   catch(T:test_definition(SG, Cmp), _, fail), test_margin(Cmp, M)
     ).
 
+% test_bound_(+S, +T, +Test, -Bound): the sum of its sides' bounds.
+test_bound_(S, T, G, B) :-
+    test_form_(T, G, Small, Big),
+    arg_bound_(S, T, Small, B1),
+    arg_bound_(S, T, Big, B2),
+    add_bound_(B1, B2, B).
+
+% arg_bound_(+S, +T, +Arg, -Bound): the largest bound among the DA
+% quantities Arg is or depends on (0 if none, unknown if one is undeclared).
+arg_bound_(S, T, Arg, B) :-
+    (   quantity_(Arg)
+    ->  findall(DB, ( da_(S, D, G), ( D == Arg -> true ; depends_(S, Arg, D) ),
+                      da_bound_(T, G, D, DB) ),
+                DBs),
+        foldl(max_bound_, DBs, 0, B)
+    ;   B = 0
+    ).
+
+da_bound_(T, G, D, B) :-
+    (   current_predicate(T:data_approximation_bound/3),
+        T:data_approximation_bound(G, D, B0), number(B0), B0 >= 0
+    ->  B = B0
+    ;   B = unknown
+    ).
+
+max_bound_(B1, B0, B) :-
+    (   ( B1 == unknown ; B0 == unknown ) -> B = unknown ; B is max(B0, B1) ).
+
+add_bound_(B1, B2, B) :-
+    (   ( B1 == unknown ; B2 == unknown ) -> B = unknown ; B is B1 + B2 ).
+
+relative_margin_(M, B, relative_margin(M, B, R)) :-
+    (   B == unknown -> R = unknown
+    ;   B =:= 0 -> R = infinite
+    ;   R is M / B
+    ).
+
+% plausible_(+RelativeMargin): the test may have been falsified by the
+% error of the data approximations it depends on (relative margin =< 1).
+plausible_(relative_margin(_, _, R)) :-
+    (   R == unknown -> true
+    ;   number(R), R =< 1
+    ).
+
+rank_key_(RM, Key) :-
+    RM = relative_margin(M, _, R),
+    (   plausible_(RM), number(R) -> Key = k(0, R, M)
+    ;   R == unknown -> Key = k(1, M, M)
+    ;   number(R) -> Key = k(2, R, M)
+    ;   Key = k(3, M, M)
+    ).
+
+%!  suspect_ranking(+Tuning, -Ranking:list) is det.
+%
+%   The `Test-relative_margin(Margin, Bound, Ratio)` ranking of a tuning
+%   result that went through the suspect ranking (or an unexplained one);
+%   `[]` when PS_up of the justification itself was proved.
+
+suspect_ranking(unexplained(_, Ranking, _), Ranking) :- !.
+suspect_ranking(tuning(_, TP, _, _), Ranking) :-
+    TP = [proof(most_suspect(_, _), suspect_ranking(Ranking), _)], !.
+suspect_ranking(_, []).
+
+%!  suspect_ranking_lines(+Tuning, -Lines:list(string)) is det.
+%
+%   One line per test of the suspect ranking, most suspect first: the test
+%   with its specific values, its margin, bound and ratio, and whether it
+%   is plausibly falsified (e.g. "le(-36.6,0): margin 36.6, bound 10,
+%   ratio 3.66, not within its error bound").
+
+suspect_ranking_lines(Tuning, Lines) :-
+    suspect_ranking(Tuning, Ranking),
+    (   Ranking == [] -> Lines = []
+    ;   tuning_quantity_values(Tuning, Values),
+        maplist(ranking_line_(Values), Ranking, Lines)
+    ).
+
+ranking_line_(Values, G-M, Line) :-          % a raw margin (older learned files)
+    number(M), !,
+    specific_goal_text_(G, Values, GT),
+    num_text_(M, MT),
+    format(string(Line), "~s: margin ~s, no error bound recorded", [GT, MT]).
+ranking_line_(Values, G-RM, Line) :-
+    RM = relative_margin(M, B, R),
+    specific_goal_text_(G, Values, GT),
+    maplist(num_text_, [M, B, R], [MT, BT, RT]),
+    (   plausible_(RM) -> V = "plausibly falsified" ; V = "not within its error bound" ),
+    format(string(Line), "~s: margin ~s, bound ~s, ratio ~s, ~s",
+           [GT, MT, BT, RT, V]).
+
+%!  unexplained_summary(+Tuning, -Text:string) is semidet.
+%
+%   For an `unexplained(Goal, Ranking, Values)` result: "no test under
+%   <Goal's name> is within its error bound (closest: <test> margin M vs
+%   bound B)", the closest being the first of the ranking.
+
+unexplained_summary(unexplained(Just, [G-relative_margin(M, B, _)|_], Values), Text) :-
+    functor(Just, JName, _),
+    specific_goal_text_(G, Values, GT),
+    maplist(num_text_, [M, B], [MT, BT]),
+    format(string(Text),
+           "no test under ~w is within its error bound (closest: ~s margin ~s vs bound ~s)",
+           [JName, GT, MT, BT]).
+
+% The test with the specific values of its quantities, numbers to 4
+% significant digits: le(-36.6,0).
+specific_goal_text_(G, Values, Text) :-
+    G =.. [F|As],
+    maplist(specific_arg_text_(Values), As, Ts),
+    atomic_list_concat(Ts, ',', ArgsText),
+    format(string(Text), "~q(~w)", [F, ArgsText]).
+
+specific_arg_text_(Values, A, T) :-
+    (   atom(A), memberchk(A=V, Values), number(V) -> num_text_(V, T)
+    ;   format(string(T), "~q", [A])
+    ).
+
+num_text_(X, S) :-
+    (   number(X) -> format(string(S), "~4g", [X]) ; format(string(S), "~w", [X]) ).
+
 %!  tuning_quantity_values(+Tuning, -Values:list) is det.
 %
 %   The `Name=Value` specific values of the quantities of a tuning result.
 
 tuning_quantity_values(tuning(_, _, _, Values), Values).
+tuning_quantity_values(unexplained(_, _, Values), Values).
+tuning_quantity_values(none, []).

@@ -2,7 +2,9 @@
     prolog/, with its own tunable parameter (lift_height) and its own test
     predicate (clears/2); the tuner finds the parameter and its direction.
     Also the most-suspect-test rule when one justification pulls a parameter
-    both ways.  */
+    both ways: tests ranked by margin relative to the error bound of their
+    data approximations, and an unexplained failure when no test is within
+    its bound.  */
 
 :- use_module(grasper).
 :- use_module(tune).
@@ -12,6 +14,7 @@
 
 % Carry an item over an obstacle and under a ceiling.
 :- dynamic lift:ceiling/2.
+:- dynamic lift:bound_/2.                % Which, BoundMM: the DA error bounds
 lift:rule(transfer, transfer(O), [chosen_lift(O, Z), path_clear(O, Z)]).
 lift:rule(path_clear, path_clear(O, Z), [clear_of_obstacle(O, Z), below_ceiling(O, Z)]).
 lift:rule(clear_of_obstacle, clear_of_obstacle(O, Z),
@@ -20,7 +23,7 @@ lift:rule(below_ceiling, below_ceiling(O, Z),
           [item_height(O, H), sum(Z, H, Up), ceiling(O, C), le(Up, C)]).
 lift:operational(G) :- functor(G, N, A),
     memberchk(N/A, [obstacle_top/2, min_gap_mm/1, item_height/2, ceiling/2,
-                    clears/2, dif/3, sum/3, le/2, lt/2, min/3, same/2]).
+                    clears/2, dif/3, sum/3, le/2, lt/2, min/3, mid/3, same/2]).
 lift:parameter(lift_height, continuous, chosen_lift(_, Z), Z).
 lift:parameter_bounds(lift_height, chosen_lift(_, _), ctx(lowest), ctx(highest)).
 lift:context_quantity(lift_height, chosen_lift(O, _), lowest, V,
@@ -30,6 +33,8 @@ lift:context_quantity(lift_height, chosen_lift(O, _), highest, V,
 lift:test_definition(clears(A, B), ge(A, B)).
 lift:data_approximate(obstacle_top(_, T), T).
 lift:data_approximate(ceiling(_, C), C).
+lift:data_approximation_bound(obstacle_top(_, T), T, B) :- lift:bound_(obstacle, B).
+lift:data_approximation_bound(ceiling(_, C), C, B) :- lift:bound_(ceiling, B).
 lift:influence(_, _, _, _) :- fail.
 lift:clears(A, B) :- A >= B.
 lift:obstacle_top(box, 100.0).
@@ -41,9 +46,24 @@ lift:sum(A, B, C) :- grasper_qcalc:sum(A, B, C).
 lift:le(A, B) :- grasper_qcalc:le(A, B).
 lift:lt(A, B) :- grasper_qcalc:lt(A, B).
 lift:min(A, B, C) :- grasper_qcalc:min(A, B, C).
+lift:mid(A, B, C) :- grasper_qcalc:mid(A, B, C).
 lift:same(A, B) :- grasper_qcalc:same(A, B).
 
-reset_ :- grasper_params:params_reset(lift).
+reset_ :- bounds_(2.0, 2.0).
+
+% bounds_(+ObstacleMM, +CeilingMM): the declared error bounds (none if `none`).
+bounds_(Ob, Ce) :-
+    grasper_params:params_reset(lift),
+    retractall(lift:bound_(_, _)),
+    forall(( member(W-B, [obstacle-Ob, ceiling-Ce]), B \== none ),
+           assertz(lift:bound_(W, B))).
+
+% Both preferences, so the lift is the midpoint of its bounds (187.5 mm):
+% the gap and the ceiling test both have margin 82.5 mm.
+mid_lift_ :-
+    forall(member(Rel-FP, [increasing-l_low, decreasing-l_high]),
+           grasper_params:post_preference(lift, lift_height, Rel, FP,
+                                          chosen_lift(box, _), origin(t, e, x), _)).
 
 % Proofs of transfer(box) and the general goal named Name in them.
 explain_(Name, P, GP, Just) :-
@@ -71,7 +91,13 @@ test(conflict_picks_the_test_nearest_its_boundary_low_lift, [setup(reset_)]) :-
     tune(lift, P, GP, Just, tuning(Target, [Proof], Tuned, _)),
     assertion(Target = clears(_, _)),
     assertion(Tuned == [lift_height-increase]),
-    assertion(Proof = proof(most_suspect(_, 0.0), suspect_ranking([_, _]), _)).
+    % relative margins: margin, bound (one DA side, 2 mm), margin/bound
+    Proof = proof(most_suspect(_, Most), suspect_ranking(Ranking), _),
+    assertion(Most == relative_margin(0.0, 2.0, 0.0)),
+    assertion(Ranking = [clears(_, _)-relative_margin(0.0, 2.0, 0.0),
+                         le(_, _)-relative_margin(165.0, 2.0, _)]),
+    Ranking = [_, _-relative_margin(_, _, R)],
+    assertion(R =:= 82.5).
 
 test(conflict_picks_the_test_nearest_its_boundary_high_lift, [setup(reset_)]) :-
     grasper_params:post_preference(lift, lift_height, increasing, l_low,
@@ -80,6 +106,50 @@ test(conflict_picks_the_test_nearest_its_boundary_high_lift, [setup(reset_)]) :-
     tune(lift, P, GP, Just, tuning(Target, _, Tuned, _)),
     assertion(Target = le(_, _)),
     assertion(Tuned == [lift_height-decrease]).
+
+test(suspects_ranked_by_margin_relative_to_error_bound,
+     [setup(( bounds_(50.0, 100.0), mid_lift_ ))]) :-
+    % equal raw margins (82.5); the gap is outside its 50 mm bound (1.65),
+    % the ceiling within its 100 mm one (0.825): the ceiling is the suspect
+    explain_(path_clear, P, GP, Just),
+    tune(lift, P, GP, Just, tuning(Target, [Proof], Tuned, _)),
+    assertion(Target = le(_, _)),
+    assertion(Tuned == [lift_height-decrease]),
+    Proof = proof(_, suspect_ranking(Ranking), _),
+    assertion(Ranking = [le(_, _)-_, clears(_, _)-_]),
+    Ranking = [_-relative_margin(M1, B1, R1), _-relative_margin(M2, B2, R2)],
+    assertion(M1 =:= 82.5), assertion(B1 =:= 100.0), assertion(R1 =:= 0.825),
+    assertion(M2 =:= 82.5), assertion(B2 =:= 50.0), assertion(R2 =:= 1.65).
+
+test(no_test_within_its_error_bound_is_unexplained,
+     [setup(( bounds_(2.0, 2.0), mid_lift_ ))]) :-
+    explain_(path_clear, P, GP, Just),
+    tune(lift, P, GP, Just, Tuning),
+    assertion(Tuning = unexplained(path_clear(_, _), [_, _], _)),
+    Tuning = unexplained(_, Ranking, _),
+    forall(member(_-relative_margin(M, B, R), Ranking),
+           ( assertion(M =:= 82.5), assertion(B =:= 2.0), assertion(R > 1) )),
+    suspect_ranking_lines(Tuning, Lines),
+    assertion(length(Lines, 2)),
+    unexplained_summary(Tuning, Text),
+    assertion(sub_string(Text, 0, _, _, "no test under path_clear is within its error bound")),
+    assertion(sub_string(Text, _, _, _, "margin 82.5 vs bound 2")).
+
+test(a_bound_at_the_margin_is_still_plausible,
+     [setup(( bounds_(82.5, 1.0), mid_lift_ ))]) :-
+    explain_(path_clear, P, GP, Just),
+    tune(lift, P, GP, Just, tuning(Target, _, Tuned, _)),
+    assertion(Target = clears(_, _)),
+    assertion(Tuned == [lift_height-increase]).
+
+test(undeclared_bound_is_a_suspect_after_declared_ones,
+     [setup(( bounds_(none, 2.0), mid_lift_ ))]) :-
+    % the obstacle's error is unknown: the gap test cannot be ruled out
+    explain_(path_clear, P, GP, Just),
+    tune(lift, P, GP, Just, tuning(Target, [Proof], _, _)),
+    assertion(Target = clears(_, _)),
+    Proof = proof(most_suspect(_, Most), _, _),
+    assertion(Most = relative_margin(_, unknown, unknown)).
 
 test(nothing_tunable_fails, [setup(reset_), fail]) :-
     grasper_ebg:ebg(lift, transfer(box), P, GP, _), !,
