@@ -1,24 +1,24 @@
 """`grasper bench` / `make bench`: the figures that matter, measured (never asserted).
 
-* learning: `make demo`'s settings (fresh KB, 60 trials, training pieces, low clutter,
-  seed 7): success in the first vs the last half, what was learned;
-* clutter: the same from a fresh KB with `--clutter high` (the neighbour trade-off), and
-  the initial KB with learning off on the same scenes;
-* transfer: held-out pieces with the learned KB and learning off, against the initial
-  KB with learning off (the paper's non-tuning runs, the **fixed** baseline);
-* the baselines of design.md section 5 (guaranteed, montecarlo, tabular) on the same
-  training and held-out scenes, where grasper.baselines is built;
-* timings per trial (perception, planning, execution, tuning; median and p95), trials
-  until a rolling 90% success, refusals, and the component figures (physics, serial
-  traffic, perception, reasoning).
+Every learning figure is paired (:mod:`grasper.compare`): the same seeded scenes with
+learning and with learning off from the initial KB (the fixed baseline), over several
+workcell seeds, with 95 % intervals.
 
-Prints a table and writes everything as JSON (default recordings/bench.json).
+* **low clutter, training pieces** (the targets of issue 9): learning vs fixed vs the
+  design.md section 5 baselines (guaranteed, montecarlo, tabular), then the transfer
+  rows: each learned KB with learning off on the held-out pieces vs the initial KB;
+* **high clutter, training pieces**: learning vs fixed (the neighbour trade-off);
+* per-trial timings of the learning runs (capture, perception, explanation, execution,
+  tuning, rest; median and p95) and the component figures (physics, serial traffic,
+  perception, reasoning).
+
+Prints the tables and writes everything as JSON (default recordings/bench.json), with the
+learning-curve plots beside it.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import subprocess
 import sys
 import tempfile
@@ -26,37 +26,18 @@ import time
 from pathlib import Path
 from typing import Any
 
-from grasper.atomic import atomic_write_text
-from grasper.experiment import RunConfig, RunResult, run_trials
+from grasper.compare import (
+    BASELINES,
+    LEARNING,
+    CompareConfig,
+    format_table,
+    plot_curves,
+    run_compare,
+    timing_summary,
+)
+from grasper.records import write_results
 
-__all__ = ["run_bench", "timing_table"]
-
-
-def _stats(xs: list[float]) -> dict[str, float]:
-    if not xs:
-        return {"median": math.nan, "p95": math.nan, "n": 0}
-    s = sorted(xs)
-    return {"median": s[len(s) // 2] if len(s) % 2 else 0.5 * (s[len(s) // 2 - 1] + s[len(s) // 2]),
-            "p95": s[min(len(s) - 1, math.ceil(0.95 * len(s)) - 1)], "n": len(s)}
-
-
-def timing_table(result: RunResult) -> dict[str, dict[str, float]]:
-    """Median and p95 of each timing (ms) over the trials that have it."""
-    keys = ("perception", "explanation", "planning", "execution", "tuning", "total")
-    return {k: _stats([r.timings_ms[k] for r in result.records if k in r.timings_ms]) for k in keys}
-
-
-def trials_to_rolling(result: RunResult, rate: float = 0.9, window: int = 10) -> int | None:
-    """Trials until the success rate over the last `window` trials first reaches `rate`."""
-    ok = [r.success for r in result.records]
-    for i in range(window, len(ok) + 1):
-        if sum(ok[i - window : i]) / window >= rate:
-            return i
-    return None
-
-
-def _learned(result: RunResult) -> list[str]:
-    return [f"trial {r.index}: {t['parameter']} {t['direction']}" for r in result.records for t in r.tuned]
+__all__ = ["run_bench", "bench_configs"]
 
 
 def _component_figures() -> dict[str, Any]:
@@ -75,85 +56,50 @@ def _component_figures() -> dict[str, Any]:
     return out
 
 
-def run_bench(*, quick: bool = False, json_path: Path | None = None, seed: int = 7) -> int:
-    """Run the learning, clutter and transfer experiments plus component benches."""
-    n_train, n_clutter, n_transfer = (12, 10, 8) if quick else (60, 40, 28)
-    report: dict[str, Any] = {"seed": seed, "quick": quick}
+def bench_configs(*, quick: bool, seeds: tuple[int, ...], workers: int = 0) -> dict[str, CompareConfig]:
+    """The paired evaluations `make bench` runs (quick: a smoke run of the same shape)."""
+    if quick:
+        seeds = seeds[:2]
+    n, n_transfer, n_clutter = (12, 8, 10) if quick else (60, 60, 40)
+    baselines = () if quick else BASELINES
+    return {
+        "low clutter": CompareConfig(seeds=seeds, trials=n, clutter=("low",), pieces=("train",), transfer="heldout",
+                                     transfer_trials=n_transfer, baselines=baselines, workers=workers),
+        "high clutter": CompareConfig(seeds=seeds, trials=n_clutter, clutter=("high",), pieces=("train",),
+                                      transfer=None, workers=workers),
+    }
+
+
+def run_bench(*, quick: bool = False, json_path: Path | None = None, seeds: tuple[int, ...] = (1, 2, 3, 4, 5),
+              workers: int = 0) -> int:
+    """Run the paired evaluations and the component benches; print and write the figures."""
     t0 = time.perf_counter()
-    with tempfile.TemporaryDirectory() as tmp:
-        learned_kb, clutter_kb, initial_kb = (Path(tmp) / n for n in ("learned", "clutter", "initial"))
-        for d in (learned_kb, clutter_kb, initial_kb):
-            d.mkdir()
-        runs = {
-            "learning (demo settings)": RunConfig(trials=n_train, seed=seed, kb_dir=learned_kb, fresh=True,
-                                                  clutter="low", progress=True),
-            "learning, high clutter": RunConfig(trials=n_clutter, seed=seed + 1, kb_dir=clutter_kb, fresh=True,
-                                                clutter="high", progress=True),
-            "fixed baseline: high clutter, initial KB, no learning": RunConfig(
-                trials=n_clutter, seed=seed + 1, kb_dir=initial_kb, fresh=True, learn=False, clutter="high",
-                progress=True),
-            "transfer: held-out, learned KB, no learning": RunConfig(
-                trials=n_transfer, seed=seed + 2, kb_dir=learned_kb, learn=False, pieces="heldout",
-                clutter="low", progress=True),
-            "fixed baseline: held-out, initial KB, no learning": RunConfig(
-                trials=n_transfer, seed=seed + 2, kb_dir=initial_kb, fresh=True, learn=False, pieces="heldout",
-                clutter="low", progress=True),
-        }
-        for method in _baselines():
-            runs[f"baseline {method}: training pieces"] = RunConfig(
-                trials=n_train, seed=seed, kb_dir=initial_kb, clutter="low", method=method, progress=True)
-            runs[f"baseline {method}: held-out pieces"] = RunConfig(
-                trials=n_transfer, seed=seed + 2, kb_dir=initial_kb, clutter="low", pieces="heldout",
-                method=method, progress=True)
-        results: dict[str, RunResult] = {}
-        for name, cfg in runs.items():
-            print(f"\n== {name}: {cfg.trials} trials", flush=True)
-            results[name] = run_trials(cfg)
-    for name, res in results.items():
-        s = res.document["summary"]
-        report[name] = {"summary": s, "timings_ms": timing_table(res), "learned": _learned(res),
-                        "trials_to_rolling_90": trials_to_rolling(res)}
+    report: dict[str, Any] = {"quick": quick, "seeds": list(seeds), "paired": {}}
+    texts = []
+    for name, cfg in bench_configs(quick=quick, seeds=seeds, workers=workers).items():
+        print(f"\n== paired evaluation, {name}: {len(cfg.seeds)} seeds x {cfg.trials} trials", flush=True)
+        doc = run_compare(cfg)
+        report["paired"][name] = doc
+        texts.append(format_table(doc))
+        if json_path is not None:
+            plot_curves(doc, json_path.with_name(f"{json_path.stem}-{name.replace(' ', '-')}.png"))
+    report["timings_ms"] = {name: timing_summary(doc, LEARNING) for name, doc in report["paired"].items()}
     report["components"] = _component_figures()
     report["wall_s"] = time.perf_counter() - t0
-    print(_format(report, results))
+    print("\n\n".join(["", "GRASPER bench", "=" * 100, *texts]))
+    print(_format_rest(report))
     if json_path is not None:
-        json_path.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(json_path, json.dumps(report, indent=1, default=str) + "\n")
-        print(f"\nbench JSON: {json_path}")
+        write_results(json_path, report)
+        print(f"\nbench JSON: {json_path} (plots beside it)")
     return 0
 
 
-def _baselines() -> tuple[str, ...]:
-    """The design.md section 5 baselines that are built (the package may be absent)."""
-    try:
-        import grasper.baselines  # noqa: F401
-    except ImportError:
-        return ()
-    return ("guaranteed", "montecarlo", "tabular")
-
-
-def _pct(x: float | None) -> str:
-    return "n/a" if x is None or x != x else f"{100 * x:.0f}%"
-
-
-def _format(report: dict[str, Any], results: dict[str, RunResult]) -> str:
-    lines = ["", "GRASPER bench", "=" * 78,
-             f"{'run':52s} {'trials':>6s} {'success':>8s} {'1st half':>8s} {'2nd half':>8s} "
-             f"{'to 90%':>6s} {'refused':>7s} {'plan ms':>8s}"]
-    for name in results:
-        s = report[name]["summary"]
-        to90 = report[name]["trials_to_rolling_90"]
-        plan_ms = report[name]["timings_ms"]["planning"]["median"]
-        lines.append(f"{name:52s} {s['trials']:6d} {_pct(s['success_rate']):>8s} "
-                     f"{_pct(s['success_rate_first_half']):>8s} {_pct(s['success_rate_last_half']):>8s} "
-                     f"{'-' if to90 is None else to90:>6} {s['refusals']:7d} {plan_ms:8.1f}")
-    lines += ["", "what was learned:"]
-    for name in results:
-        for item in report[name]["learned"]:
-            lines.append(f"  [{name}] {item}")
-    lines += ["", f"{'timing per trial (ms), demo settings':40s} {'median':>8s} {'p95':>8s}"]
-    for k, st in report["learning (demo settings)"]["timings_ms"].items():
-        lines.append(f"  {k:38s} {st['median']:8.1f} {st['p95']:8.1f}")
+def _format_rest(report: dict[str, Any]) -> str:
+    lines = [""]
+    for name, table in report["timings_ms"].items():
+        lines.append(f"{'timing per trial (ms), learning, ' + name:48s} {'median':>8s} {'p95':>8s}")
+        for k, st in table.items():
+            lines.append(f"  {k:46s} {st['median']:8.1f} {st['p95']:8.1f}")
     c = report["components"]
     lines += ["", "components:", f"  sim: {json.dumps(c['sim'], default=str)}",
               f"  rtx: {json.dumps(c['rtx'], default=str)}",

@@ -111,9 +111,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     p = sub.add_parser("bench", help="timings and learning figures against the baselines")
-    p.add_argument("--quick", action="store_true", help="fewer trials (a smoke run)")
+    p.add_argument("--quick", action="store_true", help="2 seeds, fewer trials, no baselines (a smoke run)")
     p.add_argument("--json", type=Path, default=RECORDINGS / "bench.json", metavar="FILE")
-    p.add_argument("--seed", type=int, default=7, metavar="S")
+    p.add_argument("--seeds", type=_int_list, default=(1, 2, 3, 4, 5), metavar="S,S,...",
+                   help="workcell seeds of the paired evaluations (default 1,2,3,4,5)")
+    p.add_argument("--workers", type=int, default=0, metavar="N", help="worker processes (default: one per core)")
     return parser
 
 

@@ -40,6 +40,8 @@ def closing_table(doc: dict[str, Any]) -> str:
         for why, n in sorted(s["failed_outcomes"].items(), key=lambda kv: -kv[1]):
             lines.append(f"  {n:3d} x  {why}")
     tuned = [(t["index"], tu["parameter"], tu["direction"]) for t in doc["trials"] for tu in t["tuned"]]
+    if s.get("unexplained"):
+        lines.append(f"unexplained violations (no test within its error bound, nothing tuned): {s['unexplained']}")
     lines.append(f"preferences learned: {s['preferences_learned']}")
     for index, param, direction in tuned:
         lines.append(f"  trial {index:3d}: {param} -> {direction}")
@@ -114,7 +116,14 @@ def repl(args: argparse.Namespace) -> int:
 
 def compare(args: argparse.Namespace) -> int:
     """`grasper compare`: the paired evaluation, as a table, a JSON document and a plot."""
-    from grasper.compare import BASELINES, CompareConfig, format_table, plot_curves, run_compare, write_json
+    from grasper.compare import (
+        BASELINES,
+        CompareConfig,
+        format_table,
+        plot_curves,
+        run_compare,
+        write_json,
+    )
 
     baselines = BASELINES if tuple(args.baselines) == ("all",) else tuple(args.baselines)
     try:
@@ -137,4 +146,4 @@ def bench(args: argparse.Namespace) -> int:
     """`grasper bench`: timings and learning figures, printed and written as JSON."""
     from grasper.bench import run_bench
 
-    return run_bench(quick=args.quick, json_path=args.json, seed=args.seed)
+    return run_bench(quick=args.quick, json_path=args.json, seeds=tuple(args.seeds), workers=args.workers)

@@ -40,7 +40,7 @@ from typing import Any
 from grasper.stats import mean_interval, trials_to_rolling, wilson_interval
 
 __all__ = ["CompareConfig", "Cell", "cells_for", "run_compare", "summarize_rows", "format_table",
-           "plot_curves", "write_json", "BASELINES", "LEARNING", "FIXED", "TRANSFER_LEARNED", "TRANSFER_INITIAL"]
+           "plot_curves", "write_json", "timing_summary", "BASELINES", "LEARNING", "FIXED", "TRANSFER_LEARNED", "TRANSFER_INITIAL"]
 
 BASELINES = ("guaranteed", "montecarlo", "tabular")
 LEARNING = "grasper, learning"
@@ -141,7 +141,7 @@ def _compact(trial: dict[str, Any]) -> dict[str, Any]:
             "outcome": trial["outcome"], "violation": None if v is None else v["expectation"],
             "tuned": trial.get("tuned", []), "unexplained": trial.get("unexplained", False),
             "refused": trial.get("refused"), "params": trial.get("params", {}),
-            "plan_ms": trial.get("timings_ms", {}).get("planning")}
+            "plan_ms": trial.get("timings_ms", {}).get("planning"), "timings_ms": trial.get("timings_ms", {})}
 
 
 def run_cell(cell: Cell, piece_size_mm: float = 60.0, progress: Any = None) -> list[dict[str, Any]]:
@@ -350,6 +350,10 @@ def format_table(doc: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+_COLOURS = {LEARNING: "tab:orange", TRANSFER_LEARNED: "tab:orange", FIXED: "tab:blue",
+            "guaranteed": "tab:gray", "montecarlo": "tab:green", "tabular": "tab:purple"}
+
+
 def plot_curves(doc: dict[str, Any], path: Path, window: int = 10) -> Path:
     """Learning curves: success over the last `window` trials, pooled over seeds, with Wilson bands."""
     import matplotlib
@@ -371,7 +375,8 @@ def plot_curves(doc: dict[str, Any], path: Path, window: int = 10) -> Path:
                 mid.append(sum(chunk) / len(chunk))
                 lo.append(a)
                 hi.append(b)
-            line = ax.plot(xs, mid, lw=2, label=f"{row} ({len(runs)} seeds)")[0]
+            colour = _COLOURS.get(row, _COLOURS.get(runs[0]["method"]))
+            line = ax.plot(xs, mid, lw=2, color=colour, label=f"{row} ({len(runs)} seeds)")[0]
             ax.fill_between(xs, lo, hi, color=line.get_color(), alpha=0.15)
         ax.set_ylim(-0.02, 1.02)
         ax.set_xlabel("trial")
@@ -386,6 +391,18 @@ def plot_curves(doc: dict[str, Any], path: Path, window: int = 10) -> Path:
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def timing_summary(doc: dict[str, Any], row: str = LEARNING) -> dict[str, dict[str, float]]:
+    """Median and p95 of each per-trial timing (ms) of one row's trials, pooled over seeds."""
+    out: dict[str, dict[str, float]] = {}
+    trials = [t for r in doc["runs"] if r["row"] == row for t in r["trials"]]
+    for key in ("capture", "perception", "explanation", "planning", "execution", "tuning", "rest", "total"):
+        xs = sorted(t["timings_ms"][key] for t in trials if key in t.get("timings_ms", {}))
+        if xs:
+            out[key] = {"median": xs[len(xs) // 2], "p95": xs[min(len(xs) - 1, math.ceil(0.95 * len(xs)) - 1)],
+                        "n": len(xs)}
+    return out
 
 
 def write_json(doc: dict[str, Any], path: Path) -> Path:

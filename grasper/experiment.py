@@ -184,7 +184,7 @@ def refine(kb: KnowledgeBase, plan: Plan, index: int, record: TrialRecord, timin
     record.tuned = [{"parameter": p, "direction": d} for p, d in refinement.tuned]
     record.preferences_posted = list(refinement.preferences)
     record.tuning_proof_id = refinement.tuning_id
-    record.unexplained = bool(getattr(refinement, "unexplained", False))
+    record.unexplained = refinement.unexplained
     return refinement
 
 

@@ -38,10 +38,9 @@ def test_empty_run_has_nan_rates_and_rolling_rate_windows() -> None:
 
 
 def test_trials_to_a_rolling_90_percent() -> None:
-    from grasper.bench import trials_to_rolling
-    from grasper.experiment import RunResult
+    from grasper.stats import trials_to_rolling
 
-    runs = [_rec(i, ok) for i, ok in enumerate([False] * 3 + [True] * 12)]
-    result = RunResult(runs, 0, {})
-    assert trials_to_rolling(result, rate=0.9, window=10) == 12  # trials 3..11 + one more
-    assert trials_to_rolling(RunResult(runs[:5], 0, {})) is None
+    ok = [False] * 3 + [True] * 12
+    assert trials_to_rolling(ok, rate=0.9, window=10) == 12  # trials 3..11 + one more
+    assert trials_to_rolling(ok[:5]) is None
+    assert trials_to_rolling([True, False] * 10, rate=0.5, window=2) == 2
