@@ -84,11 +84,52 @@ def trials(args: argparse.Namespace) -> int:
 
 
 def demo(args: argparse.Namespace) -> int:
-    """`make demo`: fresh KB, 60 trials, training pieces, low clutter, fixed seed."""
+    """`make demo`: fresh KB, 60 learning trials, then the fixed baseline's figure on the same scenes.
+
+    The fixed baseline (initial KB, learning off) runs the same seeded scenes in a worker
+    process alongside, so the demo ends with what learning changed, paired.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+    from multiprocessing import get_context
+
+    from grasper.compare import FIXED, Cell, Run, run_cell
+
     rec = REPO_ROOT / "recordings"
     print(f"GRASPER demo: fresh KB in {args.kb}, {args.trials} trials, training pieces, low clutter, seed {args.seed}")
-    return _run(trials=args.trials, seed=args.seed, kb=args.kb, fresh=True, learn=True, pieces="train",
-                clutter="low", json_path=rec / "demo.json", rerun_path=rec / "demo.rrd")
+    if args.trials < 1:
+        print(f"grasper: `--trials` must be >= 1, got {args.trials}", file=sys.stderr)
+        return 2
+    fixed_cell = Cell(args.seed, (Run(FIXED, "low clutter, train pieces", "train", "low", args.trials, False,
+                                      kb="fresh"),))
+    with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn")) as pool:
+        fixed = pool.submit(run_cell, fixed_cell)
+        code = _run(trials=args.trials, seed=args.seed, kb=args.kb, fresh=True, learn=True, pieces="train",
+                    clutter="low", json_path=rec / "demo.json", rerun_path=rec / "demo.rrd")
+        if code != 0:
+            return code
+        print("\nthe fixed baseline (initial KB, learning off) on the same scenes ...", flush=True)
+        baseline = fixed.result()[0]
+    learned = json.loads((rec / "demo.json").read_text())
+    print(paired_lines(learned["trials"], baseline["trials"], seed=args.seed))
+    return 0
+
+
+def paired_lines(learning: list[dict[str, Any]], fixed: list[dict[str, Any]], *, seed: int) -> str:
+    """What learning changed on the same seeded scenes: both success rates, with intervals."""
+    from grasper.stats import wilson_interval
+
+    if [t["piece"] for t in learning] != [t["piece"] for t in fixed]:
+        raise RuntimeError("the learning and the fixed run did not see the same scenes")
+    lines = [f"\nwhat learning changed, on the same {len(learning)} seeded scenes (workcell seed {seed}):"]
+    for name, trials in (("learning (fresh KB)", learning), ("fixed (initial KB, no learning)", fixed)):
+        k, n = sum(t["success"] for t in trials), len(trials)
+        lo, hi = wilson_interval(k, n)
+        v = sum(t["violation"] is not None for t in trials)
+        lines.append(f"  {name:33s} {k:3d}/{n} = {_pct(k / n)} [95% Wilson {_pct(lo)}, {_pct(hi)}], "
+                     f"{v} violated expectations")
+    diff = (sum(t["success"] for t in learning) - sum(t["success"] for t in fixed)) / len(learning)
+    lines.append(f"  difference: {100 * diff:+.0f} points (one seed; `grasper compare` pairs several)")
+    return "\n".join(lines)
 
 
 def explain(args: argparse.Namespace) -> int:
