@@ -46,21 +46,44 @@ descend_stub_(Id, R) :-
     grasper_plan:refine_step(Id, 2, ['force(zed)'-60, 'position(zed)'-6.0],
                              trial_a, R, _).
 
-sub_proof_(P, P).
-sub_proof_(proof(_, _, Ps), S) :- member(P, Ps), sub_proof_(P, S).
+% sub_proof_(+Proof, -Sub): Proof or a proof below it; bound nodes only, so
+% an unbound Proof (or sub-proof list) yields nothing instead of matching.
+sub_proof_(P, P) :- nonvar(P).
+sub_proof_(P, S) :-
+    nonvar(P), P = proof(_, _, Ps), is_list(Ps),
+    member(P1, Ps), sub_proof_(P1, S).
+
+% has_proof_(?Pattern, +Proof): a sub-proof of Proof is an instance of
+% Pattern; Pattern's variables are then bound to its parts.
+has_proof_(Pattern, P) :-
+    sub_proof_(P, S), subsumes_term(Pattern, S), Pattern = S.
+
+% checked_(+Goal): an assertion that also stops the test when it fails (a
+% failed plunit assertion is reported but the test goes on), for checks the
+% rest of the test relies on, e.g. that a term is bound before its parts are
+% unified out and enumerated.
+checked_(Goal) :- assertion(Goal), call(Goal).
+
+% has_(+Pattern, +List): an element of the proper list List is an instance
+% of Pattern (memberchk/2 would unify with an unbound list or element).
+has_(Pattern, List) :-
+    is_list(List), member(X, List), subsumes_term(Pattern, X), !.
 
 % (a) -----------------------------------------------------------------------
 
 test(initial_rule_picks_the_minimum_opening_figure_6, [setup(reset_)]) :-
     isolated_scene_,
-    plan_(Id, W, false),
+    plan_(Id, W, Stored),
+    assertion(Stored == false),
     object_width_(Id, Wmin),
     assertion(abs(W - Wmin) < 1.0e-9),
     grasper_plan:plan_record(Id, _, _, Proof, _, _),
-    once(( sub_term(pnode(opening_width, _, Value, _, Ants), Proof) )),
+    once(( sub_term(PNode, Proof),
+           subsumes_term(pnode(opening_width, _, _, _, _), PNode) )),
+    PNode = pnode(_, _, Value, _, Ants),
     assertion(Value == l_low),
-    assertion(memberchk(leaf(gripper_opening(g, _)), Ants)),
-    assertion(memberchk(leaf(lt(_, W)), Ants)).
+    assertion(has_(leaf(gripper_opening(g, _)), Ants)),
+    assertion(has_(leaf(lt(_, W)), Ants)).
 
 test(proof_of_one_grasp_has_hundreds_of_nodes, [setup(reset_)]) :-
     isolated_scene_,
@@ -77,15 +100,16 @@ test(worked_example_descend_stub_tunes_opening_width_up, [setup(reset_)]) :-
     descend_stub_(Id, refinement(_, Tuning, Posted)),
     Tuning = tuning(Target, Proofs, Tuned, _),
     assertion(Tuned == [opening_width-increase]),
-    assertion(Posted = [posted(opening_width, increase, _)]),
+    assertion(subsumes_term([posted(opening_width, increase, _)], Posted)),
     % Figure 9's structure: the test predicate, its DA quantity, and the
     % plan parameter reached through an inverse influence.
-    assertion(Target = le(_, _)),
+    assertion(subsumes_term(le(_, _), Target)),
+    checked_(is_list(Proofs)),
     once(( member(P0, Proofs),
-           sub_proof_(P0, proof(pq(-, Target, Tq), approximation_definition, DA)) )),
-    assertion(sub_term(da(_), DA)),
-    once(sub_proof_(P0, proof(pp(Wq, opening_width), plan_parameter, []))),
-    assertion(once(sub_proof_(P0, proof(q(-, Tq, Wq), _, _)))),
+           has_proof_(proof(pq(-, Target, Tq), approximation_definition, DA), P0) )),
+    assertion(once(( sub_term(D, DA), subsumes_term(da(_), D) ))),
+    once(has_proof_(proof(pp(Wq, opening_width), plan_parameter, []), P0)),
+    assertion(once(has_proof_(proof(q(-, Tq, Wq), _, _), P0))),
     % the preference is posted at the failure point, as an expression
     grasper_params:preference(grasper_domain, opening_width, _, increasing, FP, _),
     assertion(FP == l_low),
@@ -101,11 +125,12 @@ test(regenerated_rule_has_figure_11_form_and_opens_as_wide_as_allowed,
     descend_stub_(Id, _),
     findall(V-B, grasper_params:parameter_rule(grasper_domain, opening_width,
                                                _, _, B, V), Rules),
-    assertion(Rules = [l_high-_]),
+    checked_(subsumes_term([l_high-_], Rules)),
     Rules = [_-Body],
-    assertion(memberchk(distance_to_closest_object(_, _, _, _, _, _), Body)),
-    assertion(memberchk(min(_, _, _), Body)),
-    assertion(( last(Body, le(_, _)) )),
+    checked_(is_list(Body)),
+    assertion(has_(distance_to_closest_object(_, _, _, _, _, _), Body)),
+    assertion(has_(min(_, _, _), Body)),
+    assertion(( last(Body, Last), subsumes_term(le(_, _), Last) )),
     plan_(_, W, Stored),
     assertion(Stored == true),
     assertion(abs(W - 90.0) < 1.0e-9).
@@ -129,10 +154,11 @@ test(too_wide_stub_on_neighbour_posts_decreasing_preference_between_failures,
                              trial_b, refinement(_, T2, _), _),
     T2 = tuning(Target2, _, Tuned2, _),
     assertion(Tuned2 == [opening_width-decrease]),
-    assertion(Target2 = le(_, _)),             % the neighbour clearance test
+    assertion(subsumes_term(le(_, _), Target2)),   % the neighbour clearance test
     grasper_params:preference_intervals(grasper_domain, opening_width, Ints),
-    assertion(Ints = [preference(_, l_low, mid(l_low, l_high), increasing, _),
-                      preference(_, mid(l_low, l_high), l_high, decreasing, _)]),
+    assertion(subsumes_term(
+                  [preference(_, l_low, mid(l_low, l_high), increasing, _),
+                   preference(_, mid(l_low, l_high), l_high, decreasing, _)], Ints)),
     plan_(_, W3, _),
     assertion(W3 > Wmin + 1.0), assertion(W3 < Whigh - 1.0),
     assertion(abs(W3 - (Wmin + Whigh) / 2) < 1.0e-6).
@@ -163,16 +189,19 @@ test(both_ways_object_test_within_its_bound_is_the_suspect, [setup(reset_)]) :-
     near_neighbour_scene_,
     plan_(Id, _, _),
     descend_stub_(Id, refinement(TId, Tuning, Posted)),
-    assertion(TId \== none),
+    assertion(nonvar(TId)), assertion(TId \== none),
     Tuning = tuning(Target, [Proof], Tuned, _),
     assertion(Tuned == [opening_width-increase]),
-    assertion(Posted = [posted(opening_width, increase, _)]),
+    assertion(subsumes_term([posted(opening_width, increase, _)], Posted)),
     % the object clearance at margin 0 first, the neighbour's within its
     % bound too but further from its boundary
+    checked_(subsumes_term(proof(most_suspect(_, relative_margin(_, _, _)),
+                                 suspect_ranking(_), _), Proof)),
     Proof = proof(most_suspect(Target, relative_margin(M0, B0, R0)),
                   suspect_ranking(Ranking), _),
     position_bound_(B),
     assertion(M0 =:= 0), assertion(B0 =:= B), assertion(R0 =:= 0),
+    checked_(is_list(Ranking)),
     last(Ranking, _-relative_margin(MN, BN, RN)),
     assertion(BN =:= B), assertion(MN > 0), assertion(RN > 0), assertion(RN =< 1).
 
@@ -190,11 +219,16 @@ test(wide_opening_stub_without_neighbour_is_unexplained, [setup(reset_)]) :-
     grasper_plan:refine_step(Id2, 2, ['force(zed)'-60, 'position(zed)'-6.0],
                              trial_issue9, refinement(TId, Tuning, Posted), Notes),
     assertion(TId == none), assertion(Posted == []),
-    assertion(Tuning = unexplained(no_gripper_collision(_, _, _, _, _, _), _, _)),
+    % a non-empty ranking, so the forall below is not vacuous
+    checked_(subsumes_term(unexplained(no_gripper_collision(_, _, _, _, _, _),
+                                       [_|_], _), Tuning)),
     Tuning = unexplained(_, Ranking, _),
+    checked_(is_list(Ranking)),
     position_bound_(B),
-    forall(member(_-relative_margin(M, BT, R), Ranking),
-           ( assertion(BT =:= B), assertion(M > BT), assertion(R > 1) )),
+    forall(member(E, Ranking),
+           ( checked_(subsumes_term(_-relative_margin(_, _, _), E)),
+             E = _-relative_margin(M, BT, R),
+             assertion(BT =:= B), assertion(M > BT), assertion(R > 1) )),
     grasper_tune:suspect_ranking_lines(Tuning, Lines),
     assertion(once(( member(L, Lines), sub_string(L, 0, _, _, "le(53,1e+06)") ))),
     Notes = [Note],
@@ -225,7 +259,7 @@ test(unstable_grasp_prefers_more_parallel_faces, [setup(reset_)]) :-
     grasper_plan:refine_step(Id, 4, ['opening_change'-6.0], trial_c,
                              refinement(_, Tuning, _), _),
     Tuning = tuning(Target, _, Tuned, _),
-    assertion(Target = stable_grasp(_, _, _, _)),
+    assertion(subsumes_term(stable_grasp(_, _, _, _), Target)),
     assertion(Tuned == [grasp_faces-decrease]),
     grasper_params:preference(grasper_domain, grasp_faces, _, decreasing, FP, _),
     assertion(abs(FP - Ang1) < 1.0e-9),
@@ -237,11 +271,12 @@ test(squeeze_out_while_closing_also_prefers_more_parallel_faces,
      [setup(reset_)]) :-
     wedge_scene_,
     plan_(Id, _, _),
-    faces_(Id, f1-f3, _),
+    faces_(Id, Pair, _),
+    assertion(Pair == f1-f3),
     grasper_plan:refine_step(Id, 3, [opening-0.5], trial_close,
                              refinement(_, Tuning, _), _),
     Tuning = tuning(Target, _, Tuned, _),
-    assertion(Target = stable_grasp(_, _, _, _)),
+    assertion(subsumes_term(stable_grasp(_, _, _, _), Target)),
     assertion(Tuned == [grasp_faces-decrease]).
 
 test(hold_within_limit_is_not_a_violation, [setup(reset_), true(Ok == true)]) :-

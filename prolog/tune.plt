@@ -73,11 +73,27 @@ explain_(Name, P, GP, Just) :-
 gen_node_(node(Name, G, _), Name, G).
 gen_node_(node(_, _, Cs), Name, G) :- member(C, Cs), gen_node_(C, Name, G).
 
+% checked_(+Goal): an assertion that also stops the test when it fails (a
+% failed plunit assertion is reported but the test goes on), for checks the
+% rest of the test relies on, e.g. that a term is bound before its parts are
+% unified out and enumerated.
+checked_(Goal) :- assertion(Goal), call(Goal).
+
+% The proofs of transfer(box) and the min_gap_mm leaf of the general proof,
+% which no tunable parameter influences.  Run as a setup, so a change of the
+% proof's shape fails the test instead of passing it without calling tune.
+gap_leaf_(P, GP, MinGap) :-
+    grasper_ebg:ebg(lift, transfer(box), P, GP, _), !,
+    Shape = node(transfer, _, [_, node(path_clear, _,
+                 [node(clear_of_obstacle, _, [_, _, leaf(min_gap_mm(_)), _])|_])]),
+    subsumes_term(Shape, GP),
+    GP = node(_, _, [_, node(_, _, [node(_, _, [_, _, leaf(MinGap), _])|_])]).
+
 
 test(new_theory_new_test_predicate_tunes_lift_height_up, [setup(reset_)]) :-
     explain_(clear_of_obstacle, P, GP, Just),
     tune(lift, P, GP, Just, tuning(Target, _, Tuned, _)),
-    assertion(Target = clear_of_obstacle(_, _)), assertion(nonvar(Just)),
+    assertion(subsumes_term(clear_of_obstacle(_, _), Target)), assertion(nonvar(Just)),
     assertion(Tuned == [lift_height-increase]).
 
 test(ceiling_test_alone_tunes_lift_height_down, [setup(reset_)]) :-
@@ -89,13 +105,14 @@ test(conflict_picks_the_test_nearest_its_boundary_low_lift, [setup(reset_)]) :-
     % initial rule: the lowest lift, so the obstacle gap has margin 0
     explain_(path_clear, P, GP, Just),
     tune(lift, P, GP, Just, tuning(Target, [Proof], Tuned, _)),
-    assertion(Target = clears(_, _)),
+    assertion(subsumes_term(clears(_, _), Target)),
     assertion(Tuned == [lift_height-increase]),
     % relative margins: margin, bound (one DA side, 2 mm), margin/bound
+    checked_(subsumes_term(proof(most_suspect(_, _), suspect_ranking(_), _), Proof)),
     Proof = proof(most_suspect(_, Most), suspect_ranking(Ranking), _),
     assertion(Most == relative_margin(0.0, 2.0, 0.0)),
-    assertion(Ranking = [clears(_, _)-relative_margin(0.0, 2.0, 0.0),
-                         le(_, _)-relative_margin(165.0, 2.0, _)]),
+    checked_(subsumes_term([clears(_, _)-relative_margin(0.0, 2.0, 0.0),
+                            le(_, _)-relative_margin(165.0, 2.0, _)], Ranking)),
     Ranking = [_, _-relative_margin(_, _, R)],
     assertion(R =:= 82.5).
 
@@ -104,7 +121,7 @@ test(conflict_picks_the_test_nearest_its_boundary_high_lift, [setup(reset_)]) :-
                                    chosen_lift(box, _), origin(t, e, x), _),
     explain_(path_clear, P, GP, Just),
     tune(lift, P, GP, Just, tuning(Target, _, Tuned, _)),
-    assertion(Target = le(_, _)),
+    assertion(subsumes_term(le(_, _), Target)),
     assertion(Tuned == [lift_height-decrease]).
 
 test(suspects_ranked_by_margin_relative_to_error_bound,
@@ -113,10 +130,12 @@ test(suspects_ranked_by_margin_relative_to_error_bound,
     % the ceiling within its 100 mm one (0.825): the ceiling is the suspect
     explain_(path_clear, P, GP, Just),
     tune(lift, P, GP, Just, tuning(Target, [Proof], Tuned, _)),
-    assertion(Target = le(_, _)),
+    assertion(subsumes_term(le(_, _), Target)),
     assertion(Tuned == [lift_height-decrease]),
+    checked_(subsumes_term(proof(_, suspect_ranking(_), _), Proof)),
     Proof = proof(_, suspect_ranking(Ranking), _),
-    assertion(Ranking = [le(_, _)-_, clears(_, _)-_]),
+    checked_(subsumes_term([le(_, _)-relative_margin(_, _, _),
+                            clears(_, _)-relative_margin(_, _, _)], Ranking)),
     Ranking = [_-relative_margin(M1, B1, R1), _-relative_margin(M2, B2, R2)],
     assertion(M1 =:= 82.5), assertion(B1 =:= 100.0), assertion(R1 =:= 0.825),
     assertion(M2 =:= 82.5), assertion(B2 =:= 50.0), assertion(R2 =:= 1.65).
@@ -125,12 +144,16 @@ test(no_test_within_its_error_bound_is_unexplained,
      [setup(( bounds_(2.0, 2.0), mid_lift_ ))]) :-
     explain_(path_clear, P, GP, Just),
     tune(lift, P, GP, Just, Tuning),
-    assertion(Tuning = unexplained(path_clear(_, _), [_, _], _)),
+    % both tests, each with a relative margin, so the forall below is not vacuous
+    checked_(subsumes_term(unexplained(path_clear(_, _),
+                                       [_-relative_margin(_, _, _),
+                                        _-relative_margin(_, _, _)], _), Tuning)),
     Tuning = unexplained(_, Ranking, _),
     forall(member(_-relative_margin(M, B, R), Ranking),
            ( assertion(M =:= 82.5), assertion(B =:= 2.0), assertion(R > 1) )),
     suspect_ranking_lines(Tuning, Lines),
-    assertion(length(Lines, 2)),
+    assertion(subsumes_term([_, _], Lines)),
+    assertion(forall(member(Line, Lines), string(Line))),
     unexplained_summary(Tuning, Text),
     assertion(sub_string(Text, 0, _, _, "no test under path_clear is within its error bound")),
     assertion(sub_string(Text, _, _, _, "margin 82.5 vs bound 2")).
@@ -139,7 +162,7 @@ test(a_bound_at_the_margin_is_still_plausible,
      [setup(( bounds_(82.5, 1.0), mid_lift_ ))]) :-
     explain_(path_clear, P, GP, Just),
     tune(lift, P, GP, Just, tuning(Target, _, Tuned, _)),
-    assertion(Target = clears(_, _)),
+    assertion(subsumes_term(clears(_, _), Target)),
     assertion(Tuned == [lift_height-increase]).
 
 test(undeclared_bound_is_a_suspect_after_declared_ones,
@@ -147,23 +170,24 @@ test(undeclared_bound_is_a_suspect_after_declared_ones,
     % the obstacle's error is unknown: the gap test cannot be ruled out
     explain_(path_clear, P, GP, Just),
     tune(lift, P, GP, Just, tuning(Target, [Proof], _, _)),
-    assertion(Target = clears(_, _)),
+    assertion(subsumes_term(clears(_, _), Target)),
+    checked_(subsumes_term(proof(most_suspect(_, _), _, _), Proof)),
     Proof = proof(most_suspect(_, Most), _, _),
-    assertion(Most = relative_margin(_, unknown, unknown)).
+    assertion(subsumes_term(relative_margin(_, unknown, unknown), Most)).
 
-test(nothing_tunable_fails, [setup(reset_), fail]) :-
-    grasper_ebg:ebg(lift, transfer(box), P, GP, _), !,
-    GP = node(transfer, _, [_, node(path_clear, _, [node(_, _, [_, _, L, _])|_])]),
-    L = leaf(MinGap),
+test(nothing_tunable_fails, [setup(( reset_, gap_leaf_(P, GP, MinGap) )), fail]) :-
     tune(lift, P, GP, MinGap, _).
 
 test(tuning_proof_uses_the_four_rule_categories, [setup(reset_)]) :-
     explain_(clear_of_obstacle, P, GP, Just),
     tune(lift, P, GP, Just, tuning(_, Proofs, _, _)),
+    % a sub-term that is already a proof of category Cat (sub_term/2 alone
+    % would unify the pattern with an unbound Proofs)
     forall(member(Cat, [general_qualitative_inference,
                         qualitative_predicate_definition(_),
                         approximation_definition,
                         qualitative_probability('2.2')]),
-           assertion(once(sub_term(proof(_, Cat, _), Proofs)))).
+           assertion(once(( sub_term(S, Proofs),
+                            subsumes_term(proof(_, Cat, _), S) )))).
 
 :- end_tests(grasper_tune).
