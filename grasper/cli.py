@@ -122,7 +122,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["emulator"]:
-        from grasper.rtx.emulator import main as emulator_main
+        from grasper.rtx.emulator.cli import main as emulator_main
 
         return emulator_main(argv[1:])
     parser = build_parser()

@@ -64,7 +64,7 @@ def _trace_readings(trace: Any) -> dict[str, float]:
 
 
 class Executor:
-    """Runs plans on an :class:`~grasper.rtx.arm.RtxArm`, checking monitors via the KB."""
+    """Runs plans on an :class:`~grasper.rtx.host.arm.RtxArm`, checking monitors via the KB."""
 
     def __init__(self, arm: Any, kb: _Checker) -> None:
         self.arm = arm

@@ -4,7 +4,7 @@ Two rigs give the trial loop the same three things, and nothing else:
 
 * ``camera.capture() -> (image, calibration)``: an overhead picture and the *nominal*
   calibration the planner believes;
-* ``arm``: an :class:`~grasper.rtx.arm.RtxArm` on a serial line (a real port, or the
+* ``arm``: an :class:`~grasper.rtx.host.arm.RtxArm` on a serial line (a real port, or the
   emulated controller's pseudo-terminal);
 * ``score()``: on the simulated workcell only, the simulator's verdict on the trial, used
   to *score* it, never fed to learning (``None`` on a real arm: only the monitors tell).
@@ -47,7 +47,7 @@ import numpy as np
 
 from grasper.calibration import CameraCalibration
 from grasper.errors import GrasperError, PerceptionError
-from grasper.rtx.arm import RtxArm
+from grasper.rtx.host.arm import RtxArm
 from grasper.workcell import GRIPPER_MAX_OPENING_MM, SAFE_HEIGHT_MM
 
 __all__ = ["Camera", "ImageFolderCamera", "Rig", "RigConfig", "Outcome", "Picture", "open_rig",
@@ -194,7 +194,7 @@ def open_rig(cfg: RigConfig) -> Iterator[Rig]:
             rig.to_rest()
             yield rig
         return
-    from grasper.rtx.emulator import RtxEmulator
+    from grasper.rtx.emulator.pty_port import RtxEmulator
     from grasper.sim import Workcell
     from grasper.sim.camera import OverheadCamera
 

@@ -12,10 +12,10 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from grasper.rtx.arm import RtxArm
-from grasper.rtx.emulator import RtxEmulator
+from grasper.rtx.emulator.pty_port import RtxEmulator
+from grasper.rtx.emulator.standin import KinematicArm
+from grasper.rtx.host.arm import RtxArm
 from grasper.rtx.protocol import Op
-from grasper.rtx.standin import KinematicArm
 from grasper.workcell import (
     PIECE_THICKNESS_MM,
     SAFE_HEIGHT_MM,

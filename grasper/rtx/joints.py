@@ -1,7 +1,7 @@
 """The RTX's motors: where they sit on the IPs, counts per unit, count limits.
 
 Shared by the driver (limits, conversions), the planner-side kinematics and the emulator
-(which converts counts to the physical units of :mod:`grasper.rtx.arm_backend`).  All
+(which converts counts to the physical units of :mod:`grasper.rtx.emulator.arm_backend`).  All
 numbers are from rtx-protocol.md section 6; choices where the sources conflict:
 
 * zed: 3.75 counts/mm; count limits -3303 .. 0 (the most conservative documented bottom,

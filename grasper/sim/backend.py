@@ -1,4 +1,4 @@
-"""``MujocoArm``: the MuJoCo RTX as an :class:`~grasper.rtx.arm_backend.ArmBackend`.
+"""``MujocoArm``: the MuJoCo RTX as an :class:`~grasper.rtx.emulator.arm_backend.ArmBackend`.
 
 Setpoints and readings are in the physical units of ``arm_backend.py`` (mm / deg) in
 *encoder* space: a reading is the true joint value plus the workcell's joint offset, and a

@@ -3,7 +3,7 @@
 A nominal analytic 2-link IK puts the finger tips at table-frame points; ``move`` ramps
 setpoints through an :class:`ArmBackend` in emulator-like ticks; ``grasp_trial`` runs the
 paper's sequence approach, descend, close, lift, hold.  The planner side has its own
-kinematics in ``grasper/rtx/kinematics.py``; this one exists so that the simulator can
+kinematics in ``grasper/rtx/host/kinematics.py``; this one exists so that the simulator can
 be exercised on its own.
 """
 
@@ -13,7 +13,7 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
-from grasper.rtx.arm_backend import ArmBackend
+from grasper.rtx.emulator.arm_backend import ArmBackend
 from grasper.sim.arm_model import JOINT_RANGE
 from grasper.workcell import LINK1_MM, LINK2_MM, SAFE_HEIGHT_MM, ZED_TOP_TIP_HEIGHT_MM
 

@@ -58,7 +58,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasper.rtx.arm_backend import JOINTS
+from grasper.rtx.emulator.arm_backend import JOINTS
 
 __all__ = [
     "ArmUncertainty",

@@ -16,17 +16,15 @@ grasper/sim."  The planner side is listed explicitly below; the tests check that
 * every module under ``grasper/`` is classified as planner side or runner/sim side, so a
   new planner module cannot be skipped by not being listed.
 
-The split of ``grasper/rtx``: the *driver side* (the host's end of the serial line, what
-the executor drives on a real arm) is planner side: ``arm`` (table-frame API) over
-``driver`` over ``link`` (framing on the host, spacing, resync) and ``protocol`` (pure
-codec), with ``homing``, ``joints`` (motor table, limits, conversions), ``kinematics``
-(nominal IK/FK), ``trace`` and ``errors``.  The *emulator side* stands in for the
-controller box and the mechanism behind the serial line, so it is sim side: ``emulator``
-(the pty; its ``make_backend`` builds the MuJoCo workcell of ``grasper.sim``),
-``controller``, ``axis``, ``mechanism``, ``framing`` (the emulator's frame assembler),
-``faults`` (fault injection into the emulator's replies), ``arm_backend`` (the interface
-the emulator drives and ``grasper.sim`` implements), ``standin`` (a kinematic backend)
-and ``bench`` (runs the emulator).
+The split of ``grasper/rtx`` shows in its layout: ``grasper.rtx.host`` (the host's end of
+the serial line, what the executor drives on a real arm) is planner side: ``arm``
+(table-frame API) over ``driver`` over ``link`` (framing on the host, spacing, resync),
+with ``homing``, ``kinematics`` (nominal IK/FK) and ``trace``; so are the facts both ends
+share, ``grasper.rtx.protocol`` (pure codec), ``grasper.rtx.joints`` (motor table, limits,
+conversions) and ``grasper.rtx.errors``.  ``grasper.rtx.emulator`` stands in for the
+controller box and the mechanism behind the serial line, so the whole package is sim
+side (its ``cli.make_backend`` builds the MuJoCo workcell of ``grasper.sim``), and so is
+``grasper.rtx.bench`` (runs both ends).
 
 Runner/sim side besides ``grasper.sim``: the trial loop and its rig (``experiment``,
 ``rig``), the commands, benches and their statistics (``cli``, ``commands``, ``bench``,
@@ -62,31 +60,14 @@ PLANNER_MODULES = frozenset({
     "grasper.records",
     "grasper.workcell",
     "grasper.rtx",
-    "grasper.rtx.arm",
-    "grasper.rtx.driver",
     "grasper.rtx.errors",
-    "grasper.rtx.homing",
     "grasper.rtx.joints",
-    "grasper.rtx.kinematics",
-    "grasper.rtx.link",
     "grasper.rtx.protocol",
-    "grasper.rtx.trace",
 })
-PLANNER_PACKAGES = ("grasper.perception",)   # the whole package is planner side
+PLANNER_PACKAGES = ("grasper.perception", "grasper.rtx.host")   # whole packages, planner side
 
-RTX_EMULATOR_SIDE = frozenset({
-    "grasper.rtx.arm_backend",
-    "grasper.rtx.axis",
-    "grasper.rtx.bench",
-    "grasper.rtx.controller",
-    "grasper.rtx.emulator",
-    "grasper.rtx.faults",
-    "grasper.rtx.framing",
-    "grasper.rtx.mechanism",
-    "grasper.rtx.standin",
-})
 # Runner/sim side.  Entries need not exist yet (grasper.compare is being written).
-RUNNER_MODULES = RTX_EMULATOR_SIDE | {
+RUNNER_MODULES = {
     "grasper.bench",
     "grasper.cli",
     "grasper.commands",
@@ -94,9 +75,10 @@ RUNNER_MODULES = RTX_EMULATOR_SIDE | {
     "grasper.experiment",
     "grasper.explain",
     "grasper.rig",
+    "grasper.rtx.bench",
     "grasper.stats",            # statistics of paired evaluations (bench, compare)
 }
-RUNNER_PACKAGES = (SIM, "grasper.baselines", "grasper.viz")
+RUNNER_PACKAGES = (SIM, "grasper.baselines", "grasper.viz", "grasper.rtx.emulator")
 
 PROLOG_SOURCES = sorted((REPO / "prolog").glob("*.pl")) + sorted((REPO / "kb").glob("*.pl"))
 # janus entry points whose first argument names a Python module: `py_call(M:F ...)`,
@@ -327,7 +309,7 @@ def test_the_checks_would_see_a_simulator_import() -> None:
         "grasper", "grasper.workcell"}
     assert _is_sim("grasper.sim.camera") and not _is_sim("grasper.simple")
     # it sees the simulator behind the runner side, through lazy imports too,
-    assert any(_is_sim(m) for m in _closure("grasper.rtx.emulator"))  # make_backend, lazily
+    assert any(_is_sim(m) for m in _closure("grasper.rtx.emulator.cli"))  # make_backend, lazily
     assert _chain(_closure("grasper.rig"), SIM) == "grasper.sim <- grasper.rig"
     # and the Prolog scan reads quoted and plain module names but not comments.
     text = "a :- py_call('grasper.sim':f, _), py_call(grasper:v, _).\n% py_call('x':y)\n"

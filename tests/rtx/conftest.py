@@ -6,9 +6,9 @@ from collections.abc import Iterator
 
 import pytest
 
-from grasper.rtx.arm import RtxArm
-from grasper.rtx.emulator import RtxEmulator
-from grasper.rtx.standin import KinematicArm
+from grasper.rtx.emulator.pty_port import RtxEmulator
+from grasper.rtx.emulator.standin import KinematicArm
+from grasper.rtx.host.arm import RtxArm
 from grasper.workcell import PIECE_THICKNESS_MM, ZED_TOP_TIP_HEIGHT_MM
 
 PIECE_CENTRE_MM = (330.0, 0.0)
@@ -17,7 +17,7 @@ PIECE_HALF_MM = 20.0  # a 40 x 40 mm piece, PIECE_THICKNESS_MM thick
 
 def piece_floor(pos: dict[str, float]) -> float | None:
     """Zed floor of a piece at PIECE_CENTRE_MM (nominal kinematics of the stand-in joints)."""
-    from grasper.rtx.kinematics import JointAngles, forward
+    from grasper.rtx.host.kinematics import JointAngles, forward
 
     p = forward(JointAngles(pos["zed"], pos["shoulder"], pos["elbow"], pos["yaw"]))
     inside = (abs(p.x_mm - PIECE_CENTRE_MM[0]) <= PIECE_HALF_MM

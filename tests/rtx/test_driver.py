@@ -6,13 +6,13 @@ import math
 
 import pytest
 
-from grasper.rtx.arm import PARK_JOINTS, RtxArm
-from grasper.rtx.driver import RtxDriver
-from grasper.rtx.emulator import RtxEmulator
+from grasper.rtx.emulator.pty_port import RtxEmulator
+from grasper.rtx.emulator.standin import KinematicArm
 from grasper.rtx.errors import JointLimitError, ReachError
-from grasper.rtx.kinematics import forward
+from grasper.rtx.host.arm import PARK_JOINTS, RtxArm
+from grasper.rtx.host.driver import RtxDriver
+from grasper.rtx.host.kinematics import forward
 from grasper.rtx.protocol import Status
-from grasper.rtx.standin import KinematicArm
 from grasper.workcell import (
     LINK1_MM,
     PIECE_THICKNESS_MM,
@@ -27,7 +27,7 @@ JOINTS4 = ("zed", "shoulder", "elbow", "yaw")
 
 
 def _true_pose(b: KinematicArm):  # the stand-in has no offsets: its joints are the truth
-    from grasper.rtx.kinematics import JointAngles
+    from grasper.rtx.host.kinematics import JointAngles
 
     return forward(JointAngles(*(b.position(j) for j in JOINTS4)))
 

@@ -9,12 +9,12 @@ import serial
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from grasper.rtx.axis import DRIVE_FULL_SCALE
-from grasper.rtx.controller import Controller
-from grasper.rtx.emulator import RtxEmulator
-from grasper.rtx.framing import FrameAssembler
+from grasper.rtx.emulator.axis import DRIVE_FULL_SCALE
+from grasper.rtx.emulator.controller import Controller
+from grasper.rtx.emulator.framing import FrameAssembler
+from grasper.rtx.emulator.pty_port import RtxEmulator
+from grasper.rtx.emulator.standin import KinematicArm
 from grasper.rtx.protocol import Code, Param, reply_length
-from grasper.rtx.standin import KinematicArm
 
 
 def _ctl(**kw: object) -> Controller:
@@ -167,7 +167,7 @@ def test_pty_frame_timeout_overrun_and_fuzz(emulator: RtxEmulator) -> None:
 def test_cli_help_and_backend_choice(capsys: object) -> None:
     import pytest
 
-    from grasper.rtx.emulator import main, make_backend
+    from grasper.rtx.emulator.cli import main, make_backend
 
     with pytest.raises(SystemExit) as exc:
         main(["--help"])
@@ -176,7 +176,7 @@ def test_cli_help_and_backend_choice(capsys: object) -> None:
 
 
 def test_realtime_clock_and_live_attach() -> None:
-    from grasper.rtx.driver import RtxDriver
+    from grasper.rtx.host.driver import RtxDriver
     from grasper.rtx.protocol import Op
 
     with RtxEmulator(KinematicArm(), clock="realtime") as emu:

@@ -9,13 +9,14 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from grasper.rtx.arm import ArmConfig, RtxArm
-from grasper.rtx.driver import DriverConfig, RtxDriver
-from grasper.rtx.emulator import RtxEmulator
+from grasper.rtx.emulator.faults import FaultPlan
+from grasper.rtx.emulator.pty_port import RtxEmulator
+from grasper.rtx.emulator.standin import KinematicArm
 from grasper.rtx.errors import ArmError, SerialTimeoutError
-from grasper.rtx.faults import FaultPlan
+from grasper.rtx.host.arm import ArmConfig, RtxArm
+from grasper.rtx.host.driver import DriverConfig, RtxDriver
+from grasper.rtx.host.link import RtxLink
 from grasper.rtx.joints import MOTORS, check_targets, motor_at
-from grasper.rtx.link import RtxLink
 from grasper.rtx.protocol import (
     Command,
     Op,
@@ -26,7 +27,6 @@ from grasper.rtx.protocol import (
     command_length,
     encode_reply,
 )
-from grasper.rtx.standin import KinematicArm
 
 
 @pytest.fixture
@@ -137,7 +137,7 @@ class RecordingLink(RtxLink):
 
 
 def _pretend_homed(arm: RtxArm) -> None:
-    from grasper.rtx.kinematics import JointAngles, to_counts
+    from grasper.rtx.host.kinematics import JointAngles, to_counts
 
     arm.joints = JointAngles(-280.0, 10.0, 80.0, 0.0)
     arm.drv.targets.update(to_counts(arm.joints), gripper=300)
@@ -146,7 +146,7 @@ def _pretend_homed(arm: RtxArm) -> None:
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1), garbage=st.sampled_from([0.0, 0.02, 0.2, 1.0]))
 def test_random_replies_never_cause_an_out_of_range_move(seed: int, garbage: float) -> None:
-    from grasper.rtx.link import LinkConfig
+    from grasper.rtx.host.link import LinkConfig
 
     link = RecordingLink(RandomPort(seed, garbage),
                          LinkConfig(spacing_s=0.0, max_resyncs=1, resync_quiet_s=0.0, clock="commands"))

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from grasper.rtx.emulator import RtxEmulator
-from grasper.rtx.standin import KinematicArm
+from grasper.rtx.emulator.pty_port import RtxEmulator
+from grasper.rtx.emulator.standin import KinematicArm
 
 from .client import ThirdPartyRtx
 

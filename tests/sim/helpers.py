@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from shapely.geometry import Polygon
 
-from grasper.rtx.arm_backend import ArmBackend
+from grasper.rtx.emulator.arm_backend import ArmBackend
 from grasper.sim import Workcell
 from grasper.sim.pieces import PieceShape, make_piece
 from grasper.sim.scene import Scene

@@ -1,10 +1,10 @@
-"""MujocoArm honours the ArmBackend contract of grasper/rtx/arm_backend.py."""
+"""MujocoArm honours the ArmBackend contract of grasper/rtx/emulator/arm_backend.py."""
 
 from __future__ import annotations
 
 import pytest
 
-from grasper.rtx.arm_backend import JOINTS, ArmBackend
+from grasper.rtx.emulator.arm_backend import JOINTS, ArmBackend
 from grasper.sim import Workcell
 from grasper.sim.arm_model import PARK_POSE, PEAK_FORCE
 from grasper.sim.uncertainty import NONE

@@ -23,10 +23,10 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass
 
-from grasper.rtx.arm_backend import ArmBackend
-from grasper.rtx.axis import DEFAULT_PARAMS, DRIVE_FULL_SCALE, SERVO_PARAMS, Axis, clamp16
+from grasper.rtx.emulator.arm_backend import ArmBackend
+from grasper.rtx.emulator.axis import DEFAULT_PARAMS, DRIVE_FULL_SCALE, SERVO_PARAMS, Axis, clamp16
+from grasper.rtx.emulator.mechanism import MOTOR_NAMES, Mechanism
 from grasper.rtx.joints import motor_at
-from grasper.rtx.mechanism import MOTOR_NAMES, Mechanism
 from grasper.rtx.protocol import (
     READ_ONLY_PARAMS,
     Code,

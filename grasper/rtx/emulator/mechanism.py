@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import logging
 
-from grasper.rtx.arm_backend import JOINTS, ArmBackend
+from grasper.rtx.emulator.arm_backend import JOINTS, ArmBackend
 from grasper.workcell import GRIPPER_MAX_OPENING_MM, ZED_TRAVEL_MM
 
 __all__ = ["Mechanism", "END_STOPS", "MOTOR_NAMES", "MIN_FORCE_FRACTION"]

@@ -1,7 +1,7 @@
 """``grasper emulator``: the RTX controller on a pseudo-terminal, driving an ArmBackend.
 
 :class:`RtxEmulator` opens a pty, answers the RTX protocol byte for byte
-(:mod:`grasper.rtx.controller`) in a background thread, and advances the mechanism:
+(:mod:`grasper.rtx.emulator.controller`) in a background thread, and advances the mechanism:
 
 * ``clock="deterministic"`` (default): every frame received advances controller time by
   ``tick_s`` (one 8 ms frame) before it is answered, so the same command stream gives the
@@ -19,11 +19,9 @@ stall against MAX_FORCE 60 reads about 60.  SPEED s = 10 s counts per second.
 
 from __future__ import annotations
 
-import argparse
 import logging
 import os
 import select
-import sys
 import threading
 import time
 import tty
@@ -31,13 +29,13 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Literal
 
-from grasper.rtx.arm_backend import ArmBackend
-from grasper.rtx.controller import Controller
-from grasper.rtx.faults import FaultInjector, FaultPlan
-from grasper.rtx.framing import FrameAssembler, FrameEvent
+from grasper.rtx.emulator.arm_backend import ArmBackend
+from grasper.rtx.emulator.controller import Controller
+from grasper.rtx.emulator.faults import FaultInjector, FaultPlan
+from grasper.rtx.emulator.framing import FrameAssembler, FrameEvent
 from grasper.rtx.protocol import FRAME_S
 
-__all__ = ["RtxEmulator", "EmulatorStats", "main", "make_backend"]
+__all__ = ["RtxEmulator", "EmulatorStats"]
 
 logger = logging.getLogger(__name__)
 
@@ -200,68 +198,3 @@ class RtxEmulator:
                     self._bytes_out += len(fault.reply)
             except OSError as err:
                 logger.warning("reply lost: %s", err)
-
-
-def make_backend(kind: str = "auto", seed: int = 0) -> ArmBackend:
-    """The MuJoCo workcell's backend (``grasper.sim.Workcell``) or the kinematic stand-in."""
-    if kind in ("auto", "mujoco"):
-        try:
-            from grasper.sim import Workcell  # type: ignore[attr-defined]
-
-            return Workcell(seed).backend  # type: ignore[no-any-return]
-        except Exception as err:  # ImportError, or a workcell that failed to build
-            if kind == "mujoco":
-                raise
-            logger.warning("MuJoCo workcell unavailable (%s); using the kinematic stand-in", err)
-    from grasper.rtx.standin import KinematicArm
-
-    return KinematicArm()
-
-
-def _parse_args(argv: list[str] | None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(
-        prog="grasper emulator",
-        description="Emulate the UMI RTX controller (two IPs) on a pseudo-terminal.",
-        epilog="Drive scale: MAX_FORCE/CURRENT_FORCE 0..100 = 0..peak force; SPEED s = 10 s counts/s.",
-    )
-    p.add_argument("--backend", choices=("auto", "mujoco", "standin"), default="auto",
-                   help="mechanism: the MuJoCo workcell (auto: if importable) or the kinematic stand-in")
-    p.add_argument("--seed", type=int, default=0, help="workcell seed for the MuJoCo backend")
-    p.add_argument("--realtime", action="store_true", help="pace the servos by the wall clock")
-    p.add_argument("--tick-ms", type=float, default=FRAME_S * 1000, help="controller time per tick")
-    p.add_argument("--drop", type=float, default=0.0, help="fault: fraction of replies dropped")
-    p.add_argument("--delay", type=float, default=0.0, help="fault: fraction of replies delayed")
-    p.add_argument("--delay-ms", type=float, default=200.0, help="fault: delay of delayed replies")
-    p.add_argument("--corrupt", type=float, default=0.0, help="fault: fraction with a flipped bit")
-    p.add_argument("--silent-after", type=int, default=None, help="fault: no replies after N frames")
-    p.add_argument("--fault-seed", type=int, default=0)
-    p.add_argument("-v", "--verbose", action="count", default=0, help="-v info, -vv every frame")
-    return p.parse_args(argv)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``grasper emulator``: print the pty path, serve until interrupted."""
-    args = _parse_args(argv)
-    level = logging.WARNING - 10 * min(2, args.verbose)
-    logging.basicConfig(level=level, format="%(asctime)s %(name)s %(message)s")
-    faults = FaultPlan(drop_rate=args.drop, delay_rate=args.delay, corrupt_rate=args.corrupt,
-                       delay_s=args.delay_ms / 1000.0, silent_after=args.silent_after,
-                       seed=args.fault_seed)
-    emu = RtxEmulator(make_backend(args.backend, args.seed),
-                      clock="realtime" if args.realtime else "deterministic",
-                      tick_s=args.tick_ms / 1000.0, faults=faults)
-    with emu:
-        print(emu.port, flush=True)
-        try:
-            while True:
-                time.sleep(1.0)
-        except KeyboardInterrupt:
-            pass
-    s = emu.stats
-    print(f"frames {s.frames}, bytes in {s.bytes_in}, out {s.bytes_out}, "
-          f"controller time {s.sim_time_s:.2f} s", file=sys.stderr)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 
-from grasper.rtx.arm_backend import JOINTS
+from grasper.rtx.emulator.arm_backend import JOINTS
 
 __all__ = ["KinematicArm", "DEFAULT_START"]
 

@@ -25,10 +25,10 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any
 
-from grasper.rtx.driver import DriverConfig, RtxDriver
 from grasper.rtx.errors import ReachError
-from grasper.rtx.joints import MOTORS, gripper_counts, gripper_mm
-from grasper.rtx.kinematics import (
+from grasper.rtx.host import homing
+from grasper.rtx.host.driver import DriverConfig, RtxDriver
+from grasper.rtx.host.kinematics import (
     JointAngles,
     TablePose,
     from_counts,
@@ -36,8 +36,9 @@ from grasper.rtx.kinematics import (
     tip_height_mm,
     to_counts,
 )
+from grasper.rtx.host.trace import Sample, Trace
+from grasper.rtx.joints import MOTORS, gripper_counts, gripper_mm
 from grasper.rtx.protocol import Param, Status
-from grasper.rtx.trace import Sample, Trace
 from grasper.workcell import GRIPPER_MAX_OPENING_MM, ZED_TOP_TIP_HEIGHT_MM
 
 __all__ = ["RtxArm", "ArmConfig", "PARK_JOINTS"]
@@ -149,7 +150,7 @@ class RtxArm:
     # -- setup ----------------------------------------------------------------------------
     def home(self) -> None:
         """Home all axes (rtx-protocol.md section 8); the arm ends near zed top, joints 0."""
-        self.drv.home()
+        homing.home(self.drv)
         self._params.clear()
         self.joints = from_counts({m: self.drv.targets[m] for m in ("zed", "shoulder", "elbow", "yaw")})
         self._opening_mm = gripper_mm(self.drv.targets["gripper"])
@@ -174,7 +175,7 @@ class RtxArm:
 
     def pose(self) -> TablePose:
         """Nominal finger-tip pose from the encoders."""
-        from grasper.rtx.kinematics import forward
+        from grasper.rtx.host.kinematics import forward
 
         counts = {m: float(self.drv.actual(m)) for m in ("zed", "shoulder", "elbow", "yaw")}
         return forward(from_counts(counts))

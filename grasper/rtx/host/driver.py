@@ -9,7 +9,7 @@ repeating it while the IP answers AXIS_BUSY.  Completion is found by status poll
 Use as a context manager::
 
     with RtxDriver.open("/dev/ttyUSB0", spacing_s=0.008) as drv:
-        drv.home()
+        home(drv)                      # grasper.rtx.host.homing, a procedure over the driver
         drv.move({"zed": -400})
 """
 
@@ -21,8 +21,15 @@ from dataclasses import dataclass
 from typing import Any
 
 from grasper.rtx.errors import ArmError, JointLimitError, MotionBlockedError
+from grasper.rtx.host.link import (
+    STOP_OPS,
+    AxisBusyError,
+    LinkConfig,
+    RtxLink,
+    SerialPort,
+    open_serial,
+)
 from grasper.rtx.joints import MOTORS, check_targets
-from grasper.rtx.link import STOP_OPS, AxisBusyError, LinkConfig, RtxLink, SerialPort, open_serial
 from grasper.rtx.protocol import READ_ONLY_PARAMS, Command, Drive, Op, Param, Status, manual_word
 
 __all__ = ["RtxDriver", "DriverConfig"]
@@ -223,9 +230,3 @@ class RtxDriver:
             if st & (Status.ERROR_LIMIT | Status.RESET):
                 self.stop()
                 raise MotionBlockedError(f"{n} stalled during a move (status 0x{st:02x}); stopped")
-
-    def home(self) -> None:
-        """The homing sequence of :mod:`grasper.rtx.homing`."""
-        from grasper.rtx.homing import home
-
-        home(self)

@@ -17,8 +17,8 @@ from __future__ import annotations
 import logging
 from collections.abc import Mapping
 
-from grasper.rtx.driver import RtxDriver
 from grasper.rtx.errors import HomingError
+from grasper.rtx.host.driver import RtxDriver
 from grasper.rtx.joints import MOTORS
 from grasper.rtx.protocol import Drive, Op, Param, Status
 
