@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from grasper.errors import GrasperError
+from grasper.errors import GrasperError, RunAbortedError
 
 __all__ = ["trials", "demo", "explain", "repl", "compare", "bench", "closing_table"]
 
@@ -40,6 +40,10 @@ def closing_table(doc: dict[str, Any]) -> str:
         for why, n in sorted(s["failed_outcomes"].items(), key=lambda kv: -kv[1]):
             lines.append(f"  {n:3d} x  {why}")
     tuned = [(t["index"], tu["parameter"], tu["direction"]) for t in doc["trials"] for tu in t["tuned"]]
+    if s.get("errors"):
+        lines.append(f"errors inside a trial (recorded, the run went on): {s['errors']}")
+        for msg, n in sorted(s["errors_by_message"].items(), key=lambda kv: -kv[1]):
+            lines.append(f"  {n:3d} x  {msg}")
     if s.get("unexplained"):
         lines.append(f"unexplained violations (no test within its error bound, nothing tuned): {s['unexplained']}")
     lines.append(f"preferences learned: {s['preferences_learned']}")
@@ -62,6 +66,11 @@ def _run(*, trials: int, seed: int, kb: Path, fresh: bool, learn: bool,
                     port=port, images=images, progress=progress, method=method)
     try:
         result = run_trials(cfg)
+    except RunAbortedError as err:
+        if err.result is not None and err.result.records:
+            print(closing_table(err.result.document))
+        print(f"grasper: {err}", file=sys.stderr)
+        return 1
     except (GrasperError, ValueError, OSError) as err:
         print(f"grasper: {err}", file=sys.stderr)
         return 2

@@ -140,7 +140,7 @@ def _compact(trial: dict[str, Any]) -> dict[str, Any]:
     return {"index": trial["index"], "piece": trial["piece"], "success": trial["success"],
             "outcome": trial["outcome"], "violation": None if v is None else v["expectation"],
             "tuned": trial.get("tuned", []), "unexplained": trial.get("unexplained", False),
-            "refused": trial.get("refused"), "params": trial.get("params", {}),
+            "refused": trial.get("refused"), "error": trial.get("error"), "params": trial.get("params", {}),
             "plan_ms": trial.get("timings_ms", {}).get("planning"), "timings_ms": trial.get("timings_ms", {})}
 
 
@@ -258,6 +258,7 @@ def summarize_rows(results: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
             "tunings": [sum(len(t["tuned"]) for t in r["trials"]) for r in runs],
             "unexplained": sum(bool(t.get("unexplained")) for t in trials),
             "refusals": sum(t["refused"] is not None for t in trials),
+            "errors": sum(t.get("error") is not None for t in trials),
             "median_plan_ms": plan_ms[len(plan_ms) // 2] if plan_ms else math.nan,
         })
     return rows
@@ -321,7 +322,7 @@ def format_table(doc: dict[str, Any]) -> str:
              + (f", {c['transfer_trials'] or c['trials']} on the {c['transfer']} pieces" if c["transfer"] else ""),
              ""]
     head = (f"{'run':36s} {'trials':>6s} {'success [95% Wilson]':>22s} {'1st half':>8s} {'2nd half':>8s} "
-            f"{'to 90%':>10s} {'viol.':>5s} {'max/exp':>7s} {'prefs':>5s} {'unexpl.':>7s} {'refused':>7s}")
+            f"{'to 90%':>10s} {'viol.':>5s} {'max/exp':>7s} {'prefs':>5s} {'unexpl.':>7s} {'refused':>7s} {'errors':>6s}")
     for g in dict.fromkeys(r["group"] for r in doc["rows"]):
         lines += [f"-- {g}", head]
         for r in (r for r in doc["rows"] if r["group"] == g):
@@ -331,7 +332,7 @@ def format_table(doc: dict[str, Any]) -> str:
             lines.append(f"{r['row']:36s} {r['trials']:6d} {_pct(r['success_rate']):>5s} [{_pct(lo):>4s}, {_pct(hi):>4s}]"
                          f"       {_pct(r['success_rate_first_half']):>8s} {_pct(r['success_rate_last_half']):>8s} "
                          f"{_to90(r['trials_to_rolling_90']):>10s} {r['violations']:5d} {worst:7d} {prefs:5.1f} "
-                         f"{r['unexplained']:7d} {r['refusals']:7d}")
+                         f"{r['unexplained']:7d} {r['refusals']:7d} {r['errors']:6d}")
         for r in (r for r in doc["rows"] if r["group"] == g):
             if r["failures_by_expectation"]:
                 exp = ", ".join(f"{n} x {e}" for e, n in sorted(r["failures_by_expectation"].items(), key=lambda kv: -kv[1]))

@@ -15,11 +15,19 @@ __all__ = [
     "SimError",
     "TheoryError",
     "PlanningError",
+    "RunAbortedError",
 ]
 
 
 class GrasperError(Exception):
-    """Root of every GRASPER-specific error."""
+    """Root of every GRASPER-specific error.
+
+    ``ends_run`` says whether the error makes further trials meaningless (the serial line
+    is gone, the knowledge base cannot be written): the trial loop records any other error
+    as the trial's own and goes on, but stops the run on one of these.
+    """
+
+    ends_run: bool = False
 
 
 class PerceptionError(GrasperError):
@@ -33,9 +41,13 @@ class ArmError(GrasperError):
 class SerialTimeoutError(ArmError):
     """No (complete) reply arrived on the serial line in time."""
 
+    ends_run = True
+
 
 class ProtocolError(ArmError):
     """A reply broke the RTX protocol (bad frame, unexpected byte, error code)."""
+
+    ends_run = True
 
 
 class SimError(GrasperError):
@@ -48,3 +60,11 @@ class TheoryError(GrasperError):
 
 class PlanningError(GrasperError):
     """No plan exists for the request; the message gives the reason."""
+
+
+class RunAbortedError(GrasperError):
+    """A run stopped early on an error that ends runs; ``result`` holds what it did."""
+
+    def __init__(self, message: str, result: object = None) -> None:
+        super().__init__(message)
+        self.result = result

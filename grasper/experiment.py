@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from grasper.errors import GrasperError
+from grasper.errors import GrasperError, RunAbortedError
 from grasper.executor import Execution, Executor
 from grasper.kb import KnowledgeBase, Plan, Refinement
 from grasper.perception import PerceptionResult, perceive
@@ -236,15 +236,24 @@ def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any
 
 def guarded_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any, rig: Rig,
                   recorder: TrialRecorder | None = None) -> TrialRecord:
-    """:func:`one_trial`, with an error inside it recorded as the trial's and the arm rested."""
+    """:func:`one_trial`; an error inside it is recorded as the trial's own and the arm rested.
+
+    Any error from perception, the planner, the geometry or the executor ends only its
+    trial.  Errors that make further trials meaningless (``GrasperError.ends_run``: the
+    serial line is gone, the KB cannot be written) propagate and end the run.
+    """
     try:
         return one_trial(index, cfg, kb, planner, rig, recorder)
-    except GrasperError as err:  # e.g. a target out of reach: record it, go on
-        logger.warning("trial %d: %s", index, err)
+    except Exception as err:  # noqa: BLE001 - recorded, not swallowed: see the docstring
+        if getattr(err, "ends_run", False):
+            raise
+        message = f"{type(err).__name__}: {err}"
+        logger.warning("trial %d: %s", index, message)
+        logger.debug("trial %d failed", index, exc_info=True)
         piece, scene = rig.scene(index)
         rig.recover()
         return TrialRecord(index=index, piece=piece, scene=scene, success=False,
-                           outcome=f"error: {err}", refused=str(err))
+                           outcome=f"error: {message}", error=message)
 
 
 def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None = None) -> RunResult:
@@ -258,10 +267,16 @@ def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None
     records: list[TrialRecord] = []
     prefs_before = len(kb.preferences()) if kb is not None else 0
     progress = _progress(cfg)
+    aborted: str | None = None
     try:
         with open_rig(cfg.rig()) as rig:
             for index in range(cfg.first_trial, cfg.first_trial + cfg.trials):
-                record = guarded_trial(index, cfg, kb, planner, rig, recorder)
+                try:
+                    record = guarded_trial(index, cfg, kb, planner, rig, recorder)
+                except GrasperError as err:  # ends_run: the line or the KB is gone
+                    aborted = f"trial {index}: {type(err).__name__}: {err}"
+                    logger.error("run stopped at %s", aborted)
+                    break
                 records.append(record)
                 if recorder is not None:
                     rate = rolling_rate([r.success for r in records])[-1]
@@ -277,10 +292,14 @@ def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None
             recorder.close()
     learned = len(kb.preferences()) - prefs_before if kb is not None else 0
     doc = results_document(cfg.to_json(), records, learned)
+    doc["summary"]["aborted"] = aborted
     result = RunResult(records, learned, doc, rerun_path=cfg.rerun_path)
     if cfg.json_path is not None:
         result.json_path = write_results(cfg.json_path, doc)
-        result.curve_path = plot_learning_curve(records, cfg.json_path.with_suffix(".png"))
+        if records:
+            result.curve_path = plot_learning_curve(records, cfg.json_path.with_suffix(".png"))
+    if aborted is not None:
+        raise RunAbortedError(f"the run stopped early, at {aborted}", result)
     return result
 
 

@@ -64,6 +64,7 @@ class TrialRecord:
     proof_depth: int = 0
     refused: str | None = None
     unexplained: bool = False  # a violation no test within its error bound explains: nothing tuned
+    error: str | None = None  # an error inside the trial ("Type: message"); the run went on
     timings_ms: dict[str, float] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
@@ -110,6 +111,7 @@ def summarize(trials: list[TrialRecord], preferences_learned: int) -> dict[str, 
     tune_ms = [r.timings_ms["tuning"] for r in trials if "tuning" in r.timings_ms]
     failures = Counter(r.violation.expectation for r in trials if r.violation is not None)
     outcomes = Counter(r.outcome for r in trials if not r.success)
+    errors = Counter(r.error for r in trials if r.error is not None)
     return {
         "trials": len(trials),
         "successes": sum(r.success for r in trials),
@@ -126,6 +128,8 @@ def summarize(trials: list[TrialRecord], preferences_learned: int) -> dict[str, 
         "failed_outcomes": dict(outcomes),
         "refusals": sum(r.refused is not None for r in trials),
         "unexplained": sum(r.unexplained for r in trials),
+        "errors": sum(errors.values()),
+        "errors_by_message": dict(errors),
         "stored_plan_uses": sum(r.from_stored_plan for r in trials),
         "success_by_window": [list(w) for w in windowed_success(trials)],
     }
