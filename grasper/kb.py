@@ -32,6 +32,7 @@ __all__ = [
     "Refinement",
     "Preference",
     "QualityFunction",
+    "Parameter",
     "ProofGraph",
 ]
 
@@ -154,6 +155,16 @@ class QualityFunction:
     x: tuple[float, ...]
     quality: tuple[float, ...]
     breakpoints: tuple[tuple[str, float, float], ...]
+    chosen: float | None = None  # the value the latest plan chose (its quantity)
+
+
+@dataclass(frozen=True, slots=True)
+class Parameter:
+    """A plan parameter the theory declares (``parameter/4``, unit from ``parameter_unit/2``)."""
+
+    name: str
+    kind: str  # continuous or discrete
+    unit: str  # "" if the theory declares none
 
 
 _loaded_prolog = False
@@ -314,7 +325,14 @@ class KnowledgeBase:
             x=tuple(float(x) for x in d["x"]),
             quality=tuple(float(q) for q in d["q"]),
             breakpoints=tuple((str(e), float(x), float(q)) for e, x, q in d["breakpoints"]),
+            chosen=None if d["chosen"] is None else float(d["chosen"]),
         )
+
+    def parameters(self) -> list[Parameter]:
+        """The theory's plan parameters, in declaration order."""
+        ps = _call("grasper_bridge:kb_parameters(Ps)")["Ps"]
+        return [Parameter(name=str(p["name"]), kind=str(p["kind"]), unit=str(p["unit"]))
+                for p in ps]
 
     def toplevel(self, records: Mapping[str, Any] | None = None) -> None:
         """Run SWI-Prolog's interactive toplevel in this process (``grasper repl``).

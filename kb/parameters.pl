@@ -17,6 +17,13 @@
 parameter(opening_width, continuous, chosen_opening_width(_G, _X, _Y, _A, _O, W), W).
 parameter(grasp_faces, discrete, chosen_grasp_faces(_G, _O, _F1, _F2, Ang), Ang).
 
+%!  parameter_unit(?Name, ?Unit) is nondet.
+%
+%   The unit of parameter Name's quantity, for people (plots and reports).
+
+parameter_unit(opening_width, mm).
+parameter_unit(grasp_faces, deg).
+
 %!  parameter_bounds(?Name, ?Goal, ?Low, ?High) is nondet.
 %
 %   L_low(C) and L_high(C): the opening must surround the object's extent

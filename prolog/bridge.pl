@@ -7,6 +7,7 @@
             kb_refine/5,                % +PlanId, +Step, +Readings, +TrialId, -Refinement
             kb_preferences/1,           % -Preferences
             kb_quality/2,               % +Param, -Quality
+            kb_parameters/1,            % -Parameters
             kb_rules/2                  % +Param, -Text
           ]).
 :- use_module(library(error),
@@ -232,21 +233,45 @@ expr_text_(E, S) :- format(string(S), "~q", [E]).
 %!  kb_quality(+Param:atom, -Quality:dict) is det.
 %
 %   Samples of Param's quality function in the context of the latest plan
-%   (`x`, `q` lists) and its breakpoints (`[Expr, X, Q]`).
+%   (`x`, `q` lists), its breakpoints (`[Expr, X, Q]`) and `chosen`, the
+%   value that plan chose (its Quantity; `none` if not a number).
 %
 %   @error existence_error(context, Param) if no plan gave a context yet.
 
-kb_quality(P, py{parameter: P, x: Xs, q: Qs, breakpoints: Bs}) :-
+kb_quality(P, py{parameter: P, x: Xs, q: Qs, breakpoints: Bs,
+                 chosen: Chosen}) :-
     must_be(atom, P),
     theory_(T),
     (   T:parameter(P, _, _, _) -> true ; existence_error(parameter, P) ),
     (   latest_context_(P, Ctx) -> true ; existence_error(context, P) ),
+    chosen_value_(T, P, Ctx, Chosen),
     quality_samples(T, P, Ctx, 100, Samples),
     findall(X, member(X-_, Samples), Xs),
     findall(Q, member(_-Q, Samples), Qs),
     quality_breakpoints(T, P, Breaks),
     findall([ES, X, Q], ( member(E-Q, Breaks), eval_expr(T, P, Ctx, E, X),
                           expr_text_(E, ES) ), Bs).
+
+chosen_value_(T, P, Ctx, Chosen) :-
+    copy_term(Ctx, C),
+    (   T:parameter(P, _, C, Q), number(Q) -> Chosen = Q ; Chosen = @(none) ).
+
+%!  kb_parameters(-Parameters:list) is det.
+%
+%   The theory's plan parameters in declaration order, each a dict with
+%   `name`, `kind` (`continuous` or `discrete`) and `unit`: the theory's
+%   `parameter_unit(Name, Unit)` if it declares one, else "".
+
+kb_parameters(Ps) :-
+    theory_(T),
+    findall(py{name: P, kind: K, unit: U},
+            ( T:parameter(P, K, _, _), parameter_unit_(T, P, U) ), Ps).
+
+parameter_unit_(T, P, U) :-
+    (   current_predicate(T:parameter_unit/2), T:parameter_unit(P, U0)
+    ->  atom_string(U0, U)
+    ;   U = ""
+    ).
 
 latest_context_(P, Ctx) :-
     findall(Id, plan_record(Id, _, _, _, _, _), Ids),

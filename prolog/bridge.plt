@@ -57,4 +57,20 @@ test(quality_function_of_an_unknown_parameter,
      [error(existence_error(parameter, nope))]) :-
     kb_quality(nope, _).
 
+test(parameters_are_the_theorys_with_their_units) :-
+    kb_parameters(Ps),
+    findall(N, grasper_domain:parameter(N, _, _, _), Names),
+    findall(N, ( member(D, Ps), N = D.name ), Listed),
+    assertion(Listed == Names),
+    once(( member(W, Ps), W.name == opening_width )),
+    assertion(W.unit == "mm"),
+    assertion(W.kind == continuous).
+
+test(quality_function_marks_the_value_the_plan_chose) :-
+    kb_plan(o1, P),
+    kb_quality(opening_width, Q),
+    assertion(Q.chosen =:= P.params.opening_width_mm),
+    kb_quality(grasp_faces, F),
+    assertion(F.chosen =:= P.params.face_angle_deg).
+
 :- end_tests(grasper_bridge).
