@@ -3,7 +3,11 @@
             kb_save/3,                  % +File, +HeaderLines, +Clauses
             % Reading
             kb_load/3,                  % +File, :Validator, -Clauses
+            kb_load/4,                  % +File, :Validator, :SetCheck, -Clauses
             kb_header/2,                % +File, -HeaderLines
+            % Limits of a learned file
+            kb_max_file_bytes/1,        % -Bytes
+            kb_max_term_depth/1,        % -Levels
             % Starting from the initial KB
             kb_fresh/1,                 % +File
             kb_fresh/2                  % +File, -KeptAs
@@ -12,11 +16,13 @@
               [must_be/2, domain_error/2, existence_error/2,
                permission_error/3]).
 :- use_module(library(apply), [maplist/2, maplist/3]).
+:- use_module(library(pairs), [pairs_values/2]).
 :- use_module(library(readutil), [read_line_to_string/2]).
 :- use_module(library(janus), [py_call/2]).
 
 :- meta_predicate
-    kb_load(+, 1, -).
+    kb_load(+, 1, -),
+    kb_load(+, 1, 3, -).
 
 :- multifile
     prolog:message//1.
@@ -77,6 +83,10 @@ read_options_([ syntax_errors(error),
 %          a blob or a '$VAR'/1 term).
 %   @error existence_error(directory, Dir) if the folder of File is missing.
 %   @error permission_error(write, kb_file, File) if Python may not write it.
+%   @error io_error(write, File) if writing failed otherwise (a full disk, a
+%          read-only file system, File a folder).  These three errors have the
+%          context `context(grasper_kb_io:kb_save/3, Why)`, Why a string (the
+%          operating system's message), and leave the old file unchanged.
 
 kb_save(File, HeaderLines, Clauses) :-
     must_be(text, File),
@@ -87,7 +97,8 @@ kb_save(File, HeaderLines, Clauses) :-
     file_directory_name(Abs, Dir),
     (   exists_directory(Dir)
     ->  true
-    ;   existence_error(directory, Dir)
+    ;   throw(error(existence_error(directory, Dir),
+                    context(grasper_kb_io:kb_save/3, "no such folder")))
     ),
     maplist(clause_text_, Clauses, ClauseTexts),
     header_text_(HeaderLines, Header),
@@ -146,71 +157,183 @@ concat_strings_(Parts, String) :-
     atomic_list_concat(Parts, Atom),
     atom_string(Atom, String).
 
-% The Python writer: temp file, fsync, os.replace, folder fsync.
+% The Python writer: temp file, fsync, os.replace, folder fsync.  Its
+% errors become ISO errors whose context names kb_save/3 and says why.
 write_atomically_(Abs, Text) :-
     catch(py_call('grasper.atomic':atomic_write_text(Abs, Text)),
-          error(python_error('PermissionError', _), _),
-          permission_error(write, kb_file, Abs)).
+          error(python_error(Class, Value), _),
+          save_failed_(Class, Value, Abs)).
+
+save_failed_(Class, Value, Abs) :-
+    catch(py_call(str(Value), Why0), _, Why0 = Class),
+    atom_string(Why0, Why),
+    save_error_(Class, Abs, Formal),
+    throw(error(Formal, context(grasper_kb_io:kb_save/3, Why))).
+
+save_error_('PermissionError', Abs, permission_error(write, kb_file, Abs)) :- !.
+save_error_('FileNotFoundError', Abs, existence_error(directory, Dir)) :- !,
+    file_directory_name(Abs, Dir).
+save_error_(_, Abs, io_error(write, Abs)).
 
                  /*******************************
                  *            LOADING           *
                  *******************************/
 
 %!  kb_load(+File, :Validator, -Clauses:list) is det.
+%!  kb_load(+File, :Validator, :SetCheck, -Clauses:list) is det.
 %
 %   Read every term of File with read_term/3 and return the clauses in file
 %   order.  `:- encoding(Enc)` directives are obeyed and left out of Clauses;
 %   any other directive or query is refused.  Each clause must satisfy
 %   `call(Validator, Clause)`; the call runs under double negation, so it
 %   binds nothing, and an error it throws counts as a rejection whose message
-%   is kept.  On a syntax error (a torn last clause included) or a refused
-%   clause, File is moved aside to `File.corrupt-<YYYYmmddTHHMMSS>` (with
-%   `-N` appended if that name exists) and the error below is thrown; the
-%   file's bytes are kept unchanged under the new name.
+%   is kept.  Then `call(SetCheck, LinedClauses, Line, Message)` is asked for
+%   a problem of the clauses together (LinedClauses is a list of
+%   `Line-Clause`); it fails if there is none (kb_load/3 checks nothing
+%   here).  On a syntax error (a torn last clause included), a refused
+%   clause or a problem of the set, File is moved aside to
+%   `File.corrupt-<YYYYmmddTHHMMSS>` (with `-N` appended if that name exists)
+%   and the error below is thrown; the file's bytes are kept unchanged under
+%   the new name.
+%
+%   Limits, so that no file can hang or crash the process (docs/apis.md; an
+%   embedded SWI-Prolog cannot survive a C-stack overflow): a learned file
+%   is a regular file (not a folder, FIFO or device, which are refused and
+%   left in place) of at most kb_max_file_bytes/1 bytes, whose brackets nest
+%   at most `grasper.kb_guard.MAX_NESTING` deep (checked before reading, by
+%   grasper.kb_guard), and each of whose terms nests at most
+%   kb_max_term_depth/1 compound levels (a list counts as one level).
 %
 %   @error existence_error(kb_file, File) if File does not exist.
 %   @error kb_error(File, Line, Message) with context
-%          `context(grasper_kb_io:kb_load/3, kept_as(Kept))`: File (absolute)
+%          `context(grasper_kb_io:kb_load/4, kept_as(Kept))`: File (absolute)
 %          is bad at Line (1-based; the line of the syntax error, or the first
-%          line of the refused term); Message is a string saying what is wrong;
-%          Kept is where the file now is, or `none` if it could not be moved.
+%          line of the refused term; 0 for the whole file); Message is a
+%          string saying what is wrong; Kept is where the file now is, or
+%          `none` if it was not moved.
 
 kb_load(File, Validator, Clauses) :-
+    kb_load(File, Validator, grasper_kb_io:no_set_problem_, Clauses).
+
+kb_load(File, Validator, SetCheck, Clauses) :-
     existing_kb_file_(File, Abs),
+    guard_file_(Abs),
     setup_call_cleanup(open(Abs, read, In, [encoding(utf8)]),
                        read_clauses_(In, Validator, Result),
                        close(In)),
-    (   Result = ok(Clauses)
-    ->  true
+    (   Result = ok(Lined)
+    ->  (   call(SetCheck, Lined, Line, Message)
+        ->  bad_file_(Abs, Line, Message, true)
+        ;   pairs_values(Lined, Clauses)
+        )
     ;   Result = bad(Line, Message),
-        keep_aside_(Abs, Kept),
-        throw(error(kb_error(Abs, Line, Message),
-                    context(grasper_kb_io:kb_load/3, kept_as(Kept))))
+        bad_file_(Abs, Line, Message, true)
     ).
 
-% read_clauses_(+In, +Validator, -Result): ok(Clauses) or bad(Line, Message).
+no_set_problem_(_, _, _) :- fail.
+
+% Throw the kb_error of a bad file, kept aside first if Keep is true.
+bad_file_(Abs, Line, Message, Keep) :-
+    (   Keep == true
+    ->  keep_aside_(Abs, Kept)
+    ;   Kept = none
+    ),
+    throw(error(kb_error(Abs, Line, Message),
+                context(grasper_kb_io:kb_load/4, kept_as(Kept)))).
+
+%!  kb_max_file_bytes(-Bytes:integer) is det.
+%!  kb_max_term_depth(-Levels:integer) is det.
+%
+%   The size limit of a learned file (a 60-trial run writes about 11 kB) and
+%   the nesting limit of one of its terms (written terms nest < 20 levels).
+
+kb_max_file_bytes(33554432).
+kb_max_term_depth(200).
+
+% The checks of grasper.kb_guard, before the reader sees the file.
+guard_file_(Abs) :-
+    kb_max_file_bytes(Max),
+    current_prolog_flag(executable, Swipl),
+    catch(py_call('grasper.kb_guard':learned_file_problem(Abs, Max, Swipl),
+                  Problem),
+          error(python_error(_, Value), _),
+          ( py_call(str(Value), Why),
+            Problem = py{line: 0, message: Why, keep: @(false)} )),
+    (   Problem == @(none)
+    ->  true
+    ;   get_dict(line, Problem, Line),
+        get_dict(message, Problem, Message0),
+        get_dict(keep, Problem, @(Keep)),
+        atom_string(Message0, Message),
+        bad_file_(Abs, Line, Message, Keep)
+    ).
+
+% read_clauses_(+In, +Validator, -Result): ok(Line-Clauses) or bad(Line, Message).
 read_clauses_(In, Validator, Result) :-
     read_options_(Options),
     catch(read_term(In, Term, [term_position(Pos) | Options]),
-          error(syntax_error(What), Context),
+          error(Formal, Context),
           true),
-    (   nonvar(What)
+    (   nonvar(Formal)
     ->  syntax_error_line_(Context, In, Line),
-        message_to_string_(error(syntax_error(What), _), Message),
+        message_to_string_(error(Formal, _), Message),
         Result = bad(Line, Message)
     ;   Term == end_of_file
     ->  Result = ok([])
     ;   stream_position_data(line_count, Pos, Line),
-        (   clause_problem_(Term, In, Validator, Message)
+        (   term_problem_(Term, In, Validator, Message)
         ->  Result = bad(Line, Message)
         ;   Term = (:- encoding(_))
         ->  read_clauses_(In, Validator, Result)
         ;   read_clauses_(In, Validator, Result1),
             (   Result1 = ok(Clauses)
-            ->  Result = ok([Term | Clauses])
+            ->  Result = ok([Line-Term | Clauses])
             ;   Result = Result1
             )
         )
+    ).
+
+% term_problem_(+Term, +In, :Validator, -Message) succeeds if Term is bad.
+term_problem_(Term, _, _, Message) :-
+    kb_max_term_depth(Max),
+    deeper_than_(Term, Max),
+    !,
+    format(string(Message),
+           "the term nests more than ~d levels deep (~W)",
+           [Max, Term, [quoted(true), max_depth(4)]]).
+term_problem_(Term, In, Validator, Message) :-
+    clause_problem_(Term, In, Validator, Message).
+
+% deeper_than_(+Term, +Max): Term nests more than Max compound levels; the
+% elements of a list are one level below it.  Never descends past Max.
+deeper_than_(T, Max) :-
+    compound(T),
+    (   Max =< 0
+    ->  true
+    ;   M is Max - 1,
+        (   T = [_|_]
+        ->  list_deeper_(T, M)
+        ;   compound_name_arity(T, _, Arity),
+            args_deeper_(1, Arity, T, M)
+        )
+    ).
+
+list_deeper_(L, M) :-
+    (   compound(L), L = [H|T]
+    ->  (   deeper_than_(H, M)
+        ->  true
+        ;   list_deeper_(T, M)
+        )
+    ;   deeper_than_(L, M)
+    ).
+
+args_deeper_(I, Arity, T, M) :-
+    I =< Arity,
+    arg(I, T, A),
+    (   deeper_than_(A, M)
+    ->  true
+    ;   I1 is I + 1,
+        args_deeper_(I1, Arity, T, M)
     ).
 
 % clause_problem_(+Term, +In, :Validator, -Message) succeeds if Term is bad.
@@ -224,13 +347,13 @@ clause_problem_((:- Directive), In, _, Message) :-
         catch(set_stream(In, encoding(Encoding)), _, fail)
     ->  fail
     ;   format(string(Message),
-               "directive ~q is not allowed in a learned file",
-               [(:- Directive)])
+               "directive ~W is not allowed in a learned file",
+               [(:- Directive), [quoted(true), max_depth(10)]])
     ).
 clause_problem_((?- Query), _, _, Message) :-
     !,
-    format(string(Message), "query ~q is not allowed in a learned file",
-           [(?- Query)]).
+    format(string(Message), "query ~W is not allowed in a learned file",
+           [(?- Query), [quoted(true), max_depth(10)]]).
 clause_problem_(Term, _, Validator, Message) :-
     catch(( \+ \+ call(Validator, Term) -> Error = none ; Error = failed ),
           Thrown, Error = thrown(Thrown)),
@@ -239,11 +362,11 @@ clause_problem_(Term, _, Validator, Message) :-
 validator_message_(none, _, _) :- !, fail.
 validator_message_(failed, Term, Message) :-
     format(string(Message), "the validator rejected ~W",
-           [Term, [quoted(true), max_depth(10)]]).
+           [Term, [quoted(true), max_depth(4)]]).
 validator_message_(thrown(Thrown), Term, Message) :-
     message_to_string_(Thrown, Why),
     format(string(Message), "the validator rejected ~W: ~s",
-           [Term, [quoted(true), max_depth(10)], Why]).
+           [Term, [quoted(true), max_depth(4)], Why]).
 
 syntax_error_line_(stream(_, Line, _, _), _, Line) :- !.
 syntax_error_line_(file(_, Line, _, _), _, Line) :- !.
@@ -272,19 +395,26 @@ keep_aside_(Abs, Kept) :-
 %   prefix, including the generated-by lines kb_save/3 adds.  Reading stops
 %   at the first line that is not a `%` comment.
 %
-%   @error existence_error(kb_file, File) if File does not exist.
+%   @error existence_error(kb_file, File) if File is not an existing regular
+%          file.
 
-% The absolute path of File, which must exist.
+% The absolute path of File, which must exist (as a file of any kind: what
+% is not a regular file is refused by guard_file_/1 with a message).
 existing_kb_file_(File, Abs) :-
     must_be(text, File),
     absolute_file_name(File, Abs),
-    (   exists_file(Abs)
+    (   access_file(Abs, exist)
     ->  true
     ;   existence_error(kb_file, File)
     ).
 
 kb_header(File, HeaderLines) :-
-    existing_kb_file_(File, Abs),
+    must_be(text, File),
+    absolute_file_name(File, Abs),
+    (   exists_file(Abs)
+    ->  true
+    ;   existence_error(kb_file, File)
+    ),
     setup_call_cleanup(open(Abs, read, In, [encoding(utf8)]),
                        header_lines_(In, HeaderLines),
                        close(In)).

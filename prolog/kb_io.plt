@@ -2,7 +2,9 @@
     own temporary folder, never in the repository's kb/.  */
 :- use_module(kb_io).
 :- use_module(library(plunit)).
-:- use_module(library(lists), [member/2, last/2]).
+:- use_module(library(lists), [member/2, last/2, append/3, numlist/3]).
+:- use_module(library(apply), [maplist/2]).
+:- use_module(library(janus), [py_call/1]).
 :- use_module(library(readutil), [read_file_to_string/3]).
 :- use_module(library(filesex), [delete_directory_and_contents/1,
                                  directory_file_path/3]).
@@ -356,5 +358,124 @@ test("fresh twice keeps both backups",
     kb_fresh(File),
     files_with_prefix(Dir, 'twofresh.pl.bak-', Baks),
     length(Baks, N).
+
+
+                 /*******************************
+                 *     LIMITS AND SET CHECKS    *
+                 *******************************/
+
+% Text of N nested f( ... ) around a.
+nested_text_(N, Text) :-
+    length(Opens, N), maplist(=("f("), Opens),
+    length(Closes, N), maplist(=(")"), Closes),
+    atomic_list_concat(Opens, O), atomic_list_concat(Closes, C),
+    format(string(Text), "ok(1).~np(~w~w~w).~n", [O, a, C]).
+
+test("brackets nested 100,000 deep are refused before reading, file kept",
+     [ setup(tmp_dir(Dir)), cleanup(delete_directory_and_contents(Dir)) ]) :-
+    kb_path(Dir, 'deep.pl', File),
+    nested_text_(100000, Text),
+    write_raw(File, Text),
+    kb_error_of(kb_load(File, callable, _), _, Line, Msg, Kept),
+    assertion(Line == 2),
+    assertion(sub_string(Msg, _, _, _, "nested")),
+    read_raw(Kept, Bytes),
+    assertion(Bytes == Text).
+
+test("nesting the scanner does not follow is read by a standalone swipl",
+     [ setup(tmp_dir(Dir)), cleanup(delete_directory_and_contents(Dir)) ]) :-
+    kb_path(Dir, 'char.pl', File),
+    nested_text_(5000, Text0),
+    string_concat("c(0'a).\n", Text0, Text),
+    write_raw(File, Text),
+    kb_error_of(kb_load(File, callable, _), _, Line, Msg, _),
+    assertion(Line == 3),
+    assertion(sub_string(Msg, _, _, _, "too deeply")).
+
+test("a shallow file with 0'c syntax loads after the standalone check",
+     [ setup(tmp_dir(Dir)), cleanup(delete_directory_and_contents(Dir)),
+       true(Loaded == [c(0'a), p(f(f(a)))]) ]) :-
+    kb_path(Dir, 'charok.pl', File),
+    write_raw(File, "c(0'a).\np(f(f(a))).\n"),
+    kb_load(File, callable, Loaded).
+
+test("a term nesting deeper than the limit without brackets is refused",
+     [ setup(tmp_dir(Dir)), cleanup(delete_directory_and_contents(Dir)) ]) :-
+    kb_path(Dir, 'ops.pl', File),
+    length(As, 20000), maplist(=(a), As),
+    atomic_list_concat(As, '+', Sum),
+    format(string(Text), "ok.~nsum(~w).~n", [Sum]),
+    write_raw(File, Text),
+    kb_error_of(kb_load(File, callable, _), _, Line, Msg, _),
+    assertion(Line == 2),
+    kb_max_term_depth(Max),
+    format(string(Expected), "more than ~d levels", [Max]),
+    assertion(sub_string(Msg, _, _, _, Expected)).
+
+test("a long list is one level deep and loads",
+     [ setup(tmp_dir(Dir)), cleanup(delete_directory_and_contents(Dir)),
+       true(N == 100000) ]) :-
+    kb_path(Dir, 'list.pl', File),
+    numlist(1, 100000, L),
+    kb_save(File, [], [long(L)]),
+    kb_load(File, callable, [long(Back)]),
+    length(Back, N).
+
+test("a file larger than the limit is refused and kept",
+     [ setup(tmp_dir(Dir)), cleanup(delete_directory_and_contents(Dir)) ]) :-
+    kb_path(Dir, 'big.pl', File),
+    write_raw(File, "p(1).\n"),
+    kb_max_file_bytes(Max),
+    Size is Max + 1,
+    py_call(os:truncate(File, Size)),
+    kb_error_of(kb_load(File, callable, _), _, Line, Msg, Kept),
+    assertion(Line == 0),
+    assertion(sub_string(Msg, _, _, _, "bytes")),
+    size_file(Kept, KeptSize),
+    assertion(KeptSize == Size).
+
+test("a FIFO is refused without being read or moved",
+     [ setup(tmp_dir(Dir)), cleanup(delete_directory_and_contents(Dir)) ]) :-
+    kb_path(Dir, 'fifo.pl', File),
+    py_call(os:mkfifo(File)),
+    catch(kb_load(File, callable, _), error(Formal, context(_, kept_as(Kept))), true),
+    assertion(subsumes_term(kb_error(_, 0, _), Formal)),
+    Formal = kb_error(_, _, Msg),
+    assertion(sub_string(Msg, _, _, _, "FIFO")),
+    assertion(Kept == none),
+    directory_files(Dir, Names),
+    assertion(memberchk('fifo.pl', Names)).
+
+test("the set check sees the clauses with their lines, and its problem is the error",
+     [ setup(tmp_dir(Dir)), cleanup(delete_directory_and_contents(Dir)) ]) :-
+    kb_path(Dir, 'set.pl', File),
+    write_raw(File, "id(a).\nid(b).\n\nid(a).\n"),
+    kb_error_of(kb_load(File, callable, twice_, _), _, Line, Msg, Kept),
+    assertion(Line == 4),
+    assertion(Msg == "a twice"),
+    read_raw(Kept, Bytes),
+    assertion(Bytes == "id(a).\nid(b).\n\nid(a).\n").
+
+twice_(Lined, Line, "a twice") :-
+    append(_, [_-id(X)|Rest], Lined),
+    memberchk(Line-id(X), Rest).
+
+test("clauses that fit together load through kb_load/4",
+     [ setup(tmp_dir(Dir)), cleanup(delete_directory_and_contents(Dir)),
+       true(Loaded == [id(a), id(b)]) ]) :-
+    kb_path(Dir, 'setok.pl', File),
+    kb_save(File, [], [id(a), id(b)]),
+    kb_load(File, callable, twice_, Loaded).
+
+test("a failed write is an ISO error whose context names kb_save/3 and why",
+     [ setup(tmp_dir(Dir)), cleanup(delete_directory_and_contents(Dir)) ]) :-
+    kb_path(Dir, 'isdir.pl', File),
+    make_directory(File),
+    catch(kb_save(File, [], [p]), error(Formal, Context), true),
+    assertion(Formal == io_error(write, File)),
+    assertion(subsumes_term(context(grasper_kb_io:kb_save/3, _), Context)),
+    Context = context(_, Why),
+    assertion(string(Why)),
+    assertion(sub_string(Why, _, _, _, "directory")).
 
 :- end_tests(grasper_kb_io).

@@ -7,7 +7,9 @@
           ]).
 :- use_module(library(lists), [append/3, member/2]).
 :- use_module(library(error), [must_be/2]).
-:- use_module(grasper_prolog(kb_io), [kb_save/3, kb_load/3, kb_fresh/2]).
+:- use_module(grasper_prolog(kb_io), [kb_save/3, kb_load/4, kb_fresh/2]).
+:- use_module(grasper_prolog(learned_check),
+              [learned_clause_check/2, learned_set_problem/4]).
 :- use_module(grasper_prolog(params), [params_snapshot/2, params_restore/2, params_reset/1]).
 :- use_module(grasper_prolog(plan), [plans_snapshot/2, plans_restore/2, plans_reset/1]).
 
@@ -52,8 +54,9 @@ learned_save(T, Dir, File) :-
 
 learned_load(T, Dir) :-
     learned_file(Dir, File),
-    (   exists_file(File)
-    ->  kb_load(File, grasper_store:valid_learned_clause(T), Clauses),
+    (   access_file(File, exist)        % kb_load/4 refuses a folder or FIFO
+    ->  kb_load(File, grasper_learned_check:learned_clause_check(T),
+                grasper_learned_check:learned_set_problem(T), Clauses),
         params_restore(T, Clauses),
         plans_restore(T, Clauses)
     ;   params_reset(T), plans_reset(T)
@@ -72,22 +75,9 @@ learned_fresh(T, Dir, KeptAs) :-
 
 %!  valid_learned_clause(+Theory, +Clause) is semidet.
 %
-%   Clause is a well-formed learned clause of Theory (a declared parameter,
-%   a known relation, lists where lists belong).
+%   Clause is a well-formed learned clause of Theory whose goals are all
+%   the theory's own (grasper_learned_check:learned_clause_check/2, which
+%   says why a clause is not).
 
-valid_learned_clause(T, learned_preference(P, Id, R, _F, O)) :-
-    declared_(T, P), atom(Id), memberchk(R, [increasing, decreasing]),
-    O = origin(_, _, _).
-valid_learned_clause(T, learned_order(P, Ids)) :-
-    declared_(T, P), is_list(Ids).
-valid_learned_clause(T, learned_generation(P, N)) :-
-    declared_(T, P), integer(N).
-valid_learned_clause(T, learned_rule(P, Id, H, B, _V)) :-
-    declared_(T, P), atom(Id), callable(H), is_list(B),
-    T:parameter(P, _, H0, _), \+ H \= H0.
-valid_learned_clause(_, learned_plan(Id, G, C, GP)) :-
-    atom(Id), callable(G), is_list(C), compound(GP).
-valid_learned_clause(_, learned_tuning(Id, _Trial, tuning(_, _, Tuned, _))) :-
-    atom(Id), is_list(Tuned).
-
-declared_(T, P) :- atom(P), T:parameter(P, _, _, _), !.
+valid_learned_clause(T, Clause) :-
+    catch(learned_clause_check(T, Clause), error(domain_error(_, _), _), fail).

@@ -57,6 +57,7 @@ PLANNER_MODULES = frozenset({
     "grasper.executor",
     "grasper.geometry",         # scene.pl, domain.pl: foreign predicates
     "grasper.kb",
+    "grasper.kb_guard",         # kb_io.pl: checks a learned file before it is read
     "grasper.records",
     "grasper.workcell",
     "grasper.rtx",
