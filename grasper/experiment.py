@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from grasper.errors import GrasperError, RunAbortedError
+from grasper.errors import GrasperError, PlanningError, RunAbortedError
 from grasper.executor import Execution, Executor
 from grasper.kb import KnowledgeBase, Plan, Refinement
 from grasper.perception import PerceptionResult, perceive
@@ -146,11 +146,15 @@ def perceive_scene(rig: Rig, timings: dict[str, float]) -> tuple[np.ndarray, Any
 
 def explain(planner: Any, seen: PerceptionResult, opening_mm: float, record: TrialRecord,
             timings: dict[str, float]) -> Plan | None:
-    """Explain ``grasp_object`` for the perceived scene; None (the reason recorded) if refused."""
+    """Explain ``grasp_object`` for the perceived scene; None (the reason recorded) if refused.
+
+    Only a refusal (no acceptable grasp) is handled here; any other error is the trial's
+    error (:func:`guarded_trial`).
+    """
     t0 = time.perf_counter()
     try:
         plan = planner.plan(seen.objects, seen.target, opening_mm)
-    except GrasperError as err:
+    except PlanningError as err:
         record.refused, record.outcome = str(err), "refused (the planner found no acceptable grasp)"
         plan = None
     timings["explanation"] = _ms(t0)
@@ -263,7 +267,8 @@ def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None
         Path(cfg.kb_dir).mkdir(parents=True, exist_ok=True)  # a new KB folder starts from the initial theory
         kb = KnowledgeBase(cfg.kb_dir, fresh=cfg.fresh)
     planner = make_planner(cfg, kb)
-    recorder = TrialRecorder(cfg.rerun_path) if cfg.rerun_path is not None else None
+    recorder = (TrialRecorder(cfg.rerun_path, parameters=kb.parameters() if kb is not None else ())
+                if cfg.rerun_path is not None else None)
     records: list[TrialRecord] = []
     prefs_before = len(kb.preferences()) if kb is not None else 0
     progress = _progress(cfg)
