@@ -15,6 +15,7 @@ __all__ = [
     "SimError",
     "TheoryError",
     "PlanningError",
+    "LearnedSaveError",
     "RunAbortedError",
 ]
 
@@ -56,6 +57,12 @@ class SimError(GrasperError):
 
 class TheoryError(GrasperError):
     """The knowledge base raised an error (bad facts, bad learned file, bad request)."""
+
+
+class LearnedSaveError(TheoryError):
+    """What a refinement learned could not be written to the learned file (ends the run)."""
+
+    ends_run = True
 
 
 class PlanningError(GrasperError):

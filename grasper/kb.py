@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import logging
 import os
+import weakref
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +22,9 @@ from typing import Any, Protocol
 import janus_swi as janus
 
 from grasper import workcell
-from grasper.errors import PlanningError, TheoryError
+from grasper.errors import LearnedSaveError, PlanningError, TheoryError
+from grasper.kb_guard import set_aside_files
+from grasper.kb_lock import KbLease, hold_kb
 
 __all__ = [
     "KnowledgeBase",
@@ -42,6 +45,7 @@ _REPO = Path(__file__).resolve().parent.parent
 _PROLOG_LOADER = _REPO / "prolog" / "grasper.pl"
 _REPO_KB = _REPO / "kb"
 _GRIPPER_NAME = "g"  # the one gripper of the workcell, as named in the scene facts
+_SAVE_CONTEXT = ":(grasper_kb_io,/(kb_save,3))"  # the context of a failed save's error, canonical
 
 
 class ObjectLike(Protocol):
@@ -218,6 +222,15 @@ def _readings(readings: Mapping[str, float]) -> list[list[Any]]:
     return [[str(k), float(v)] for k, v in readings.items()]
 
 
+def _fingerprint(path: Path) -> tuple[int, int, int, int] | None:
+    """What changes when another process replaces the learned file (None: no file)."""
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return (st.st_dev, st.st_ino, st.st_mtime_ns, st.st_size)
+
+
 class KnowledgeBase:
     """GRASPER's knowledge base: domain theory, parameters, learned knowledge.
 
@@ -227,6 +240,13 @@ class KnowledgeBase:
             present, else the repository's ``kb/domain.pl``.
         fresh: set the learned file aside (renamed ``learned.pl.bak-<time>``,
             never deleted) and start from the initial knowledge.
+
+    Writing (``fresh``, :meth:`refine`) takes the folder's learner lock
+    (:mod:`grasper.kb_lock`) and keeps it while this object lives: a second process
+    learning into the same KB is refused.  :meth:`refine` also refuses to save over a
+    learned file another process wrote after this one read it.  ``set_aside`` lists
+    learned files that did not load and were set aside since the last save (logged
+    as a warning).
     """
 
     def __init__(self, kb_dir: Path, fresh: bool = False) -> None:
@@ -236,13 +256,32 @@ class KnowledgeBase:
         own = self.kb_dir / "domain.pl"
         self.domain_file = own if own.exists() else _REPO_KB / "domain.pl"
         _ensure_prolog_loaded()
+        self._lease: KbLease | None = None
+        if fresh:
+            self._hold()
+        info = self._open(fresh)
+        self.learned_file = Path(info["learned_file"])
+        self.kept_as = None if info["kept_as"] is None else Path(info["kept_as"])
+        logger.info("knowledge base %s (learned file %s, fresh=%s)", self.kb_dir, self.learned_file, fresh)
+        self.set_aside = tuple(set_aside_files(self.learned_file))
+        for path in self.set_aside:
+            logger.warning("a learned file that did not load was set aside: %s (repair it and rename it "
+                           "to %s to use it again)", path, self.learned_file.name)
+
+    def _hold(self) -> None:
+        """Take the learner's lock for as long as this object lives (KbBusyError if taken)."""
+        if self._lease is None:
+            self._lease = hold_kb(self.kb_dir)
+            weakref.finalize(self, self._lease.release)
+
+    def _open(self, fresh: bool) -> dict[str, Any]:
+        """Load the theory and the learned file (set aside first if ``fresh``)."""
         info = _call(
             "grasper_bridge:kb_open(Dir, Domain, Fresh, Info)",
             {"Dir": str(self.kb_dir), "Domain": str(self.domain_file), "Fresh": "true" if fresh else "false"},
         )["Info"]
-        self.learned_file = Path(info["learned_file"])
-        self.kept_as = None if info["kept_as"] is None else Path(info["kept_as"])
-        logger.info("knowledge base %s (learned file %s, fresh=%s)", self.kb_dir, self.learned_file, fresh)
+        self._seen = _fingerprint(Path(info["learned_file"]))
+        return dict(info)
 
     def assert_scene(
         self, objects: Sequence[ObjectLike], target: str, gripper_opening_mm: float
@@ -294,11 +333,20 @@ class KnowledgeBase:
     def refine(
         self, plan: Plan, step: int, readings: Mapping[str, float], trial_id: str | int
     ) -> Refinement:
-        """Tune after step ``step``'s expectation was violated; persist what was learned."""
-        d = _call(
-            "grasper_bridge:kb_refine(Id, Step, Readings, Trial, R)",
-            {"Id": plan.plan_id, "Step": int(step), "Readings": _readings(readings), "Trial": str(trial_id)},
-        )["R"]
+        """Tune after step ``step``'s expectation was violated; persist what was learned.
+
+        Raises:
+            LearnedSaveError: the learned file could not be written, or another process
+                wrote it since it was read; the message says what was not saved (the
+                file keeps what was saved before).
+            KbBusyError: another process is learning into this KB.
+        """
+        try:
+            self._hold()
+        except OSError as err:  # the folder cannot be opened for its lock
+            raise LearnedSaveError(f"nothing of trial {trial_id} could be saved: the knowledge base "
+                                   f"folder {self.kb_dir} cannot be locked: {err}") from err
+        d = self._refine_held(plan, step, readings, str(trial_id))
         return Refinement(
             tuning_id=None if d["tuning_id"] == "none" else d["tuning_id"],
             target=d["target"],
@@ -311,6 +359,33 @@ class KnowledgeBase:
             unexplained=bool(d["unexplained"]),
             suspect_ranking=tuple(str(line) for line in d["suspect_ranking"]),
         )
+
+    def _refine_held(self, plan: Plan, step: int, readings: Mapping[str, float], trial: str) -> Any:
+        if _fingerprint(self.learned_file) != self._seen:
+            now = ("it is gone" if not os.path.lexists(self.learned_file)
+                   else "it is no regular file now" if not self.learned_file.is_file()
+                   else "another process wrote it")
+            raise LearnedSaveError(f"nothing of trial {trial} was saved: {self.learned_file} changed after "
+                                   f"this process read it ({now}), and saving would overwrite that; run "
+                                   "again to go on from what it holds")
+        try:
+            d = _call(
+                "grasper_bridge:kb_refine(Id, Step, Readings, Trial, R)",
+                {"Id": plan.plan_id, "Step": int(step), "Readings": _readings(readings), "Trial": trial},
+            )["R"]
+        except TheoryError as err:
+            if _SAVE_CONTEXT in repr(err.__cause__):
+                raise LearnedSaveError(self._not_saved(trial, err)) from err
+            raise
+        self._seen = _fingerprint(self.learned_file)
+        return d
+
+    def _not_saved(self, trial: str, err: TheoryError) -> str:
+        prefs = [f"{p.parameter} {p.relation} from {p.low} to {p.high} ({p.id})"
+                 for p in self.preferences() if p.trial == trial]
+        what = f"the preferences {'; '.join(prefs)} and the tuning" if prefs else "the tuning record"
+        return (f"{what} of trial {trial} could not be saved to {self.learned_file}: {err}. "
+                f"{self.learned_file.name} keeps what was saved before")
 
     def preferences(self) -> list[Preference]:
         """Every learned preference with its origin."""

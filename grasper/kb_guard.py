@@ -29,7 +29,6 @@ import os
 import re
 import stat
 import subprocess
-import time
 from pathlib import Path
 from typing import Any
 
@@ -184,10 +183,10 @@ def learned_file_problem(path: str, max_bytes: int, swipl: str) -> dict[str, Any
 def set_aside_files(path: str | os.PathLike[str]) -> list[Path]:
     """Learned files that did not load and were set aside since ``path`` was last written.
 
-    A file moved aside by kb_load is named ``<path>.corrupt-<YYYYmmddTHHMMSS>`` (local
-    time, maybe with ``-N``).  It is listed while ``path`` is missing or older than
-    that time, so runs say so until a run learns again (or the file is repaired and
-    renamed back).
+    A file moved aside by kb_load is named ``<path>.corrupt-<YYYYmmddTHHMMSS>`` (maybe
+    with ``-N``); moving it changed its status time.  It is listed while ``path`` is
+    missing or was last written before that, so runs say so until a run learns again
+    (or the file is repaired and renamed back).
 
     Args:
         path: the learned file (need not exist).
@@ -197,22 +196,21 @@ def set_aside_files(path: str | os.PathLike[str]) -> list[Path]:
     """
     target = Path(path)
     try:
-        written = target.stat().st_mtime
+        written = target.stat().st_mtime_ns
     except OSError:
-        written = float("-inf")
-    found: list[tuple[float, Path]] = []
+        written = -1
     try:
         names = os.listdir(target.parent)
     except OSError:
         return []
-    prefix = target.name
+    found: list[tuple[int, Path]] = []
     for name in names:
-        if not name.startswith(prefix):
+        if not name.startswith(target.name) or _CORRUPT_RE.fullmatch(name[len(target.name):]) is None:
             continue
-        m = _CORRUPT_RE.fullmatch(name[len(prefix):])
-        if m is None:
+        try:
+            moved = os.lstat(target.parent / name).st_ctime_ns
+        except OSError:
             continue
-        when = time.mktime(time.strptime(m.group(1), "%Y%m%dT%H%M%S"))
-        if when + 1.0 >= written:  # the stamp has whole seconds
-            found.append((when, target.parent / name))
+        if moved > written:
+            found.append((moved, target.parent / name))
     return [p for _, p in sorted(found)]

@@ -251,7 +251,10 @@ preference(T, P, Id, R, F, O) :- pref_(T, P, Id, R, F, O).
 %   @error existence_error(parameter, Param) for an undeclared parameter.
 %   @error domain_error(oneof([increasing,decreasing]), Relation).
 %   @error domain_error(consistent_preferences, Param-Why) if the new set
-%          would not be consistent in Context (see the module doc).
+%          would not be consistent in Context (see the module doc), or if
+%          Param has a preference with the same relation and failure point
+%          already (Why `already_known(Id)`: a learner that re-read what
+%          another process learned meanwhile posts it only once).
 
 post_preference(T, P, R, F, Ctx, Origin, Id) :-
     declared_(T, P, _, _, _),
@@ -260,6 +263,10 @@ post_preference(T, P, R, F, Ctx, Origin, Id) :-
     ),
     (   eval_expr(T, P, Ctx, F, FV) -> true
     ;   domain_error(consistent_preferences, P-cannot_evaluate(F))
+    ),
+    (   pref_(T, P, Known, R, F0, _), F0 =@= F
+    ->  domain_error(consistent_preferences, P-already_known(Known))
+    ;   true
     ),
     new_pref_id_(T, P, Id),
     ( order_(T, P, Ids0) -> true ; Ids0 = [] ),

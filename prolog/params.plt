@@ -118,4 +118,16 @@ test(bad_expression_is_a_domain_error,
      [setup(reset_), error(domain_error(parameter_expression, foo(1)))]) :-
     compile_expr(pt, width, chosen_width(c, _), foo(1), _, _).
 
+test(a_preference_already_known_is_refused_and_nothing_changes,
+     [setup(reset_),
+      error(domain_error(consistent_preferences, width-already_known(_)))]) :-
+    post_(increasing, l_low),
+    findall(V, parameter_rule(pt, width, _, _, _, V), Vs0),
+    catch(post_(increasing, l_low), E, true),
+    findall(V, parameter_rule(pt, width, _, _, _, V), Vs),
+    assertion(Vs == Vs0),
+    aggregate_all(count, preference(pt, width, _, _, _, _), N),
+    assertion(N == 1),
+    throw(E).
+
 :- end_tests(grasper_params).

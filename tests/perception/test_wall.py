@@ -58,6 +58,7 @@ PLANNER_MODULES = frozenset({
     "grasper.geometry",         # scene.pl, domain.pl: foreign predicates
     "grasper.kb",
     "grasper.kb_guard",         # kb_io.pl: checks a learned file before it is read
+    "grasper.kb_lock",          # kb.py: the KB folder's learner lock
     "grasper.records",
     "grasper.workcell",
     "grasper.rtx",
