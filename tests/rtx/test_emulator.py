@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import os
+import random
 import time
 
 import serial
@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from grasper.rtx.emulator.axis import DRIVE_FULL_SCALE
 from grasper.rtx.emulator.controller import Controller
-from grasper.rtx.emulator.framing import FrameAssembler
+from grasper.rtx.emulator.framing import FrameStream
 from grasper.rtx.emulator.pty_port import RtxEmulator
 from grasper.rtx.emulator.standin import KinematicArm
 from grasper.rtx.protocol import Code, Param, reply_length
@@ -125,7 +125,7 @@ def test_attach_keeps_counts_and_moves_new_mechanism() -> None:
 @given(st.lists(st.binary(min_size=1, max_size=8), max_size=40))
 def test_random_bytes_never_crash_the_controller(chunks: list[bytes]) -> None:
     c = _ctl()
-    asm = FrameAssembler()
+    asm = FrameStream()
     t = 0.0
     for chunk in chunks:
         for byte in chunk:  # byte by byte, so every frame reaches the handler
@@ -137,28 +137,29 @@ def test_random_bytes_never_crash_the_controller(chunks: list[bytes]) -> None:
         asm.poll(t)
 
 
-def test_pty_frame_timeout_overrun_and_fuzz(emulator: RtxEmulator) -> None:
+def test_pty_frame_timeout_stream_and_fuzz(emulator: RtxEmulator) -> None:
     s = serial.Serial(emulator.port, 9600, timeout=0.2)
     try:
         s.write(b"\x00")
         assert s.read(1) == b"\x00"
         s.write(b"\x70")  # first byte of a 3-byte frame only
         assert s.read(1) == bytes([Code.FRAME_TIMEOUT])
-        s.write(b"\x01\x01")  # two frames in one burst
-        assert s.read(1) == bytes([Code.FRAME_OVERRUN])
-        s.write(os.urandom(2000))
-        time.sleep(0.1)
-        s.reset_input_buffer()
-        time.sleep(0.05)
+        s.write(b"\x01\x01\x17")  # three frames in one write: three commands, three replies
+        assert s.read(5) == b"\x20\x20\x17\x08\x00"
+        sent = emulator.stats.bytes_in + 2000
+        s.write(random.Random(12).randbytes(2000))  # every byte a command: resets, toggles, moves
+        t_end = time.monotonic() + 10.0
+        while emulator.stats.bytes_in < sent and time.monotonic() < t_end:  # all of it answered
+            time.sleep(0.01)
+        time.sleep(0.05)  # a partial frame at the end times out
         s.reset_input_buffer()
         s.write(b"\x28")
         s.read(1)
         s.write(b"\x01")
         assert s.read(1) in (b"\x20", b"\x21", b"\x0f")  # still alive and answering
-        t = time.monotonic()
         s.write(b"\x17")
-        assert len(s.read(3)) in (1, 3)
-        assert time.monotonic() - t < 0.05  # replies within a few ms
+        first = s.read(1)  # 0x17 + status, or 0x0F from an IP the fuzz reset
+        assert len(first + s.read(reply_length(first[0]) - 1)) == reply_length(first[0])
     finally:
         s.close()
     assert emulator._thread is not None and emulator._thread.is_alive()

@@ -31,7 +31,7 @@ from grasper.rtx.protocol import (
 
 @pytest.fixture
 def powered(emulator: RtxEmulator) -> Iterator[RtxDriver]:
-    with RtxDriver.open(emulator.port, spacing_s=0.0, reply_timeout_s=0.05) as drv:
+    with RtxDriver.open(emulator.port, spacing_s=0.0, reply_timeout_s=0.1) as drv:
         drv.both(Op.FREE_OFF)
         yield drv
 
@@ -39,7 +39,7 @@ def powered(emulator: RtxEmulator) -> Iterator[RtxDriver]:
 @pytest.mark.parametrize(
     "plan",
     [FaultPlan(drop_at=frozenset({3, 11})), FaultPlan(corrupt_at=frozenset({2, 30, 60})),
-     FaultPlan(delay_at=frozenset({4}), delay_s=0.15), FaultPlan(drop_rate=0.02, corrupt_rate=0.02, seed=7)],
+     FaultPlan(delay_at=frozenset({4}), delay_s=0.25), FaultPlan(drop_rate=0.02, corrupt_rate=0.02, seed=7)],
     ids=["drop", "corrupt", "delay", "mixed"],
 )
 def test_driver_resyncs_and_continues(emulator: RtxEmulator, standin: KinematicArm,

@@ -4,6 +4,18 @@ Counts are kept as floats internally and rounded on every read.  CURRENT_POSITIO
 servo *setpoint* and CP_ERROR = setpoint - encoder, so the encoder (ACTUAL_POSITION) is
 CURRENT_POSITION - CP_ERROR, as the UvA library computes it (rtx-protocol.md section 7).
 
+A numeric move ends when the set-point has reached NEW_POSITION and the axis has either
+arrived (within DEAD_BAND) or come to rest (``SETTLE_TICKS`` ticks without encoder motion,
+e.g. a settled servo with a small residual error).  If it came to rest short of the
+target with its drive at MAX_FORCE, it stalled (an obstacle, an end stop, too little
+force): the task ends with the *axis stopped* bit (0x02) set, the servo keeps pushing
+towards the target (the set-point stays there, so a squeeze persists), CURRENT_POSITION
+reads the set-point and CP_ERROR the shortfall.  [Our assumption: the sources say only
+that the IP detects stalls itself (rtx-protocol.md section 7), that CURRENT_POSITION -
+CP_ERROR is the encoder, and that 0x02 means "axis stopped"; iLab's homing waits on a
+"no movement" bit.]  A stall above ERROR_LIMIT trips the axis instead (0x04 and 0x08,
+task cleared, the axis holds where it is).
+
 Units: SPEED s moves the setpoint by ``s * SPEED_COUNTS_PER_S`` counts per second;
 MAX_FORCE and CURRENT_FORCE share the drive scale ``0 .. DRIVE_FULL_SCALE`` where
 DRIVE_FULL_SCALE is the actuator's peak force (``ArmBackend`` effort 1.0).
@@ -142,6 +154,8 @@ class Axis:
             self.halt()
             return
         if self.target is not None and self.setpoint == self.target:
-            settled = abs(self.error) <= max(1, self.params[Param.DEAD_BAND])
-            if settled or self.still_ticks >= SETTLE_TICKS:
+            arrived = abs(self.error) <= max(1, self.params[Param.DEAD_BAND])
+            if arrived or self.still_ticks >= SETTLE_TICKS:
+                # at rest short of the target with the drive at its limit: a stall
+                self.stopped = not arrived and self.force >= max_force
                 self.target, self.task = None, False

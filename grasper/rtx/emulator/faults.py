@@ -53,6 +53,13 @@ class FaultInjector:
         self.index = 0
         self.injected: list[tuple[int, str]] = []
 
+    @property
+    def active(self) -> bool:
+        """Whether the plan can do anything to a reply at all."""
+        p = self.plan
+        return bool(p.drop_rate or p.delay_rate or p.corrupt_rate or p.silent_after is not None
+                    or p.drop_at or p.delay_at or p.corrupt_at)
+
     def apply(self, reply: bytes) -> Fault:
         p, i = self.plan, self.index
         self.index += 1

@@ -12,6 +12,7 @@ controller can make CURRENT_FORCE rise as the servo pushes into the stop.
 from __future__ import annotations
 
 import logging
+import time
 
 from grasper.rtx.emulator.arm_backend import JOINTS, ArmBackend
 from grasper.workcell import GRIPPER_MAX_OPENING_MM, ZED_TRAVEL_MM
@@ -48,6 +49,7 @@ class Mechanism:
         self._pitch = wrist_pitch_deg
         self._roll = 0.0
         self._force_fraction: dict[str, float] = {}
+        self.physics_s = 0.0  # wall time spent in the backend's step (the simulator's physics)
 
     # -- readings ---------------------------------------------------------------------
     def positions(self) -> dict[str, float]:
@@ -100,7 +102,9 @@ class Mechanism:
             self.backend.set_force_limit(motor, fraction)
 
     def step(self, seconds: float) -> None:
+        t0 = time.perf_counter()
         self.backend.step(seconds)
+        self.physics_s += time.perf_counter() - t0
 
     # -- swapping the mechanism ---------------------------------------------------------
     def attach(self, backend: ArmBackend) -> None:

@@ -1,24 +1,29 @@
-"""``grasper emulator``: the RTX controller on a pseudo-terminal, driving an ArmBackend.
+"""The emulated RTX controller on a pseudo-terminal, for any client (``grasper emulator``).
 
-:class:`RtxEmulator` opens a pty, answers the RTX protocol byte for byte
-(:mod:`grasper.rtx.emulator.controller`) in a background thread, and advances the mechanism:
+:class:`RtxEmulator` opens a pty and serves a :class:`~grasper.rtx.emulator.box.ControllerBox`
+on it from one background thread, which does, in order of urgency:
 
-* ``clock="deterministic"`` (default): every frame received advances controller time by
-  ``tick_s`` (one 8 ms frame) before it is answered, so the same command stream gives the
-  same trial, however fast the client sends;
-* ``clock="realtime"``: the servos run in ``tick_s`` steps paced by the wall clock, so a
-  client that sleeps sees motions take their physical time.
+1. read whatever bytes have arrived and answer every frame they complete *at once* (the
+   reply is computed from the controller state of the last servo tick and written before
+   anything else happens; replies the fault plan delays are queued, never slept on);
+2. send queued replies whose time has come, and time out a partial frame;
+3. with ``clock="realtime"``, run **one** servo tick (controller + mechanism physics) when
+   one is due, then look at the line again, so a reply waits for at most one tick's
+   computation; if the thread fell more than ``MAX_LAG_S`` behind (the process was
+   stopped), the backlog is dropped rather than run in a burst;
+4. log the frames it answered (after the replies went out; ``grasper emulator -vv`` hands
+   the records to a logging thread, so even a slow terminal never delays a reply).
 
-Replies go out as soon as the frame is complete (well within the ~10 ms after which
-Shearer/Wilson-style clients read).  :meth:`RtxEmulator.attach` swaps the backend between
-trials, keeping the controller state.  Drive scale: MAX_FORCE and CURRENT_FORCE use
-0..100 = 0..peak actuator force; MAX_FORCE m is ``set_force_limit(m / 100)`` and
-CURRENT_FORCE = round(100 * effort), capped at MAX_FORCE, so free motion reads < 10 and a
-stall against MAX_FORCE 60 reads about 60.  SPEED s = 10 s counts per second.
+``clock="deterministic"`` (the default here, for tests and benches) advances controller
+time by ``tick_s`` per frame instead; ``grasper emulator`` runs the realtime clock unless
+told ``--deterministic``.  :meth:`RtxEmulator.attach` swaps the backend between trials,
+keeping the controller state.  Drive scale: MAX_FORCE and CURRENT_FORCE use 0..100 =
+0..peak actuator force; SPEED s = 10 s counts per second.
 """
 
 from __future__ import annotations
 
+import heapq
 import logging
 import os
 import select
@@ -26,31 +31,22 @@ import threading
 import time
 import tty
 from collections import deque
-from dataclasses import dataclass
-from typing import Literal
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 from grasper.rtx.emulator.arm_backend import ArmBackend
+from grasper.rtx.emulator.box import Clock, ControllerBox, EmulatorStats, Served
 from grasper.rtx.emulator.controller import Controller
 from grasper.rtx.emulator.faults import FaultInjector, FaultPlan
-from grasper.rtx.emulator.framing import FrameAssembler, FrameEvent
+from grasper.rtx.emulator.framing import STRICT_TOLERANCE_S
 from grasper.rtx.protocol import FRAME_S
 
-__all__ = ["RtxEmulator", "EmulatorStats"]
+__all__ = ["RtxEmulator", "EmulatorStats", "MAX_LAG_S"]
 
 logger = logging.getLogger(__name__)
 
-Clock = Literal["deterministic", "realtime"]
 IDLE_WAIT_S = 0.05  # select timeout when nothing is due
-MAX_CATCHUP_TICKS = 5  # realtime: at most this many ticks per loop (keeps replies prompt)
-LOG_FRAMES = 20000  # frames kept in RtxEmulator.frames for inspection
-
-
-@dataclass(frozen=True, slots=True)
-class EmulatorStats:
-    frames: int
-    bytes_in: int
-    bytes_out: int
-    sim_time_s: float
+MAX_LAG_S = 0.25  # realtime: a backlog of servo ticks longer than this is dropped
 
 
 class RtxEmulator:
@@ -65,22 +61,22 @@ class RtxEmulator:
         frame_timeout_s: float = FRAME_S,
         faults: FaultPlan | None = None,
         initial_ip: int = 0,
+        strict_timing: bool = False,
+        strict_tolerance_s: float = STRICT_TOLERANCE_S,
     ) -> None:
-        if clock not in ("deterministic", "realtime"):
-            raise ValueError(f"clock must be 'deterministic' or 'realtime', got {clock!r}")
-        if tick_s <= 0:
-            raise ValueError(f"tick_s must be > 0, got {tick_s}")
-        self.controller = Controller(backend, initial_ip)
+        self.box = ControllerBox(backend, clock=clock, tick_s=tick_s, frame_timeout_s=frame_timeout_s,
+                                 faults=faults, initial_ip=initial_ip, strict_timing=strict_timing,
+                                 strict_tolerance_s=strict_tolerance_s)
         self.clock, self.tick_s = clock, tick_s
-        self._assembler = FrameAssembler(frame_timeout_s)
-        self._faults = FaultInjector(faults)
-        self._lock = threading.RLock()
+        self._lock = threading.Lock()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._master = self._slave = -1
+        self._pending: list[tuple[float, int, bytes]] = []  # (due, seq, bytes): delayed replies
+        self._seq = 0
+        self._last_due = 0.0
+        self.lost_s = 0.0  # realtime: controller time dropped after the thread fell behind
         self.port = ""
-        self.frames: deque[tuple[int, bytes, bytes]] = deque(maxlen=LOG_FRAMES)  # (ip, in, out)
-        self._n_frames = self._bytes_in = self._bytes_out = 0
 
     # -- lifecycle ------------------------------------------------------------------------
     def start(self) -> str:
@@ -113,88 +109,111 @@ class RtxEmulator:
         self.stop()
 
     # -- runtime API ----------------------------------------------------------------------
+    @property
+    def controller(self) -> Controller:
+        return self.box.controller
+
+    @property
+    def frames(self) -> deque[tuple[int, bytes, bytes]]:
+        """The last frames answered: (ip, frame in, reply out)."""
+        return self.box.frames
+
+    @contextmanager
+    def paused(self) -> Iterator[ControllerBox]:
+        """Hold the serving thread (e.g. to inspect or change the controller consistently)."""
+        with self._lock:
+            yield self.box
+
     def attach(self, backend: ArmBackend) -> None:
         """Swap the mechanism between trials; the controller state carries over."""
         with self._lock:
-            self.controller.attach(backend)
+            self.box.attach(backend)
 
     def set_faults(self, plan: FaultPlan | None) -> FaultInjector:
         """Install a fault plan (frame indices count from now); returns its injector."""
         with self._lock:
-            self._faults = FaultInjector(plan)
-            return self._faults
+            return self.box.set_faults(plan)
 
     @property
     def stats(self) -> EmulatorStats:
         with self._lock:
-            return EmulatorStats(self._n_frames, self._bytes_in, self._bytes_out,
-                                 self.controller.time_s)
+            return self.box.stats
 
     # -- the loop -------------------------------------------------------------------------
     def _run(self) -> None:
+        realtime = self.clock == "realtime"
         next_tick = time.monotonic() + self.tick_s
         while not self._stop.is_set():
             now = time.monotonic()
-            wait = IDLE_WAIT_S
-            deadline = self._assembler.deadline()
+            due = [IDLE_WAIT_S]
+            deadline = self.box.deadline()
             if deadline is not None:
-                wait = min(wait, deadline - now)
-            if self.clock == "realtime":
-                wait = min(wait, next_tick - now)
+                due.append(deadline - now)
+            if self._pending:
+                due.append(self._pending[0][0] - now)
+            if realtime:
+                due.append(next_tick - now)
             try:
-                ready, _, _ = select.select([self._master], [], [], max(0.0, wait))
+                ready, _, _ = select.select([self._master], [], [], max(0.0, min(due)))
             except (OSError, ValueError):
                 break
+            served = self._read_and_answer() if ready else []
             now = time.monotonic()
-            events: list[FrameEvent] = []
-            if ready:
-                try:
-                    chunk = os.read(self._master, 4096)
-                except BlockingIOError:
-                    chunk = b""
-                except OSError:
-                    time.sleep(IDLE_WAIT_S)  # no client has the slave open
-                    chunk = b""
-                with self._lock:
-                    self._bytes_in += len(chunk)
-                events = self._assembler.feed(chunk, now)
-            events += self._assembler.poll(now)
-            for ev in events:
-                self._serve(ev)
-            if self.clock == "realtime":
-                next_tick = self._realtime_ticks(next_tick)
+            with self._lock:
+                expired = self.box.expire(now)
+            self._send(expired, now)
+            self._flush_pending(now)
+            if realtime and now >= next_tick:
+                next_tick = self._tick(next_tick, now)
+            self.box.log(served + expired)
 
-    def _realtime_ticks(self, next_tick: float) -> float:
-        now, n = time.monotonic(), 0
+    def _read_and_answer(self) -> list[Served]:
+        """Read what has arrived and answer the frames it completes, at once."""
+        try:
+            chunk = os.read(self._master, 4096)
+        except BlockingIOError:
+            return []
+        except OSError:
+            time.sleep(IDLE_WAIT_S)  # no client has the slave open
+            return []
+        now = time.monotonic()
         with self._lock:
-            while now >= next_tick and n < MAX_CATCHUP_TICKS:
-                self.controller.advance(self.tick_s)
-                next_tick += self.tick_s
-                n += 1
-        return max(next_tick, now - self.tick_s) if n == MAX_CATCHUP_TICKS else next_tick
+            served = self.box.receive(chunk, now)
+        self._send(served, now)
+        return served
 
-    def _serve(self, ev: FrameEvent) -> None:
+    def _send(self, served: list[Served], now: float) -> None:
+        """Write the replies of `served` in order; a delayed one holds back those after it."""
+        for s in served:
+            if s.reply is None:
+                continue
+            due = max(now + s.delay_s, self._last_due)
+            if due > now or self._pending:
+                self._last_due = due
+                self._seq += 1
+                heapq.heappush(self._pending, (due, self._seq, s.reply))
+            else:
+                self._write(s.reply)
+
+    def _flush_pending(self, now: float) -> None:
+        while self._pending and self._pending[0][0] <= now:
+            self._write(heapq.heappop(self._pending)[2])
+
+    def _write(self, data: bytes) -> None:
+        try:
+            os.write(self._master, data)
+        except OSError as err:
+            logger.warning("reply lost: %s", err)
+            return
         with self._lock:
-            c = self.controller
-            if self.clock == "deterministic":
-                c.advance(self.tick_s)
-            ip = c.selected
-            try:
-                reply = c.frame_error(ev.error) if ev.error is not None else c.handle(ev.frame)
-            except Exception:  # a bug must not kill the port; answer "illegal command"
-                logger.exception("emulator failed on frame %s", ev.frame.hex())
-                reply = b"\x09"
-            self._n_frames += 1
-            fault = self._faults.apply(reply)
-            self.frames.append((ip, ev.frame, fault.reply or b""))
-        logger.debug("IP%d <- %s -> %s%s", ip, ev.frame.hex() or f"[{ev.error}]",
-                     (fault.reply or b"").hex(), "" if fault.kind == "none" else f" ({fault.kind})")
-        if fault.delay_s:
-            time.sleep(fault.delay_s)
-        if fault.reply:
-            try:
-                os.write(self._master, fault.reply)
-                with self._lock:
-                    self._bytes_out += len(fault.reply)
-            except OSError as err:
-                logger.warning("reply lost: %s", err)
+            self.box.sent(data)
+
+    def _tick(self, next_tick: float, now: float) -> float:
+        if now - next_tick > MAX_LAG_S:
+            behind = now - next_tick
+            self.lost_s += behind
+            logger.warning("emulator fell %.0f ms behind the wall clock; that time is dropped", 1e3 * behind)
+            next_tick = now
+        with self._lock:
+            self.box.tick()
+        return next_tick + self.tick_s
