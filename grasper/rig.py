@@ -5,7 +5,7 @@ Two rigs give the trial loop the same three things, and nothing else:
 * ``camera.capture() -> (image, calibration)``: an overhead picture and the *nominal*
   calibration the planner believes;
 * ``arm``: an :class:`~grasper.rtx.host.arm.RtxArm` on a serial line (a real port, or the
-  emulated controller's pseudo-terminal);
+  line to the emulated controller: in-process, or its pseudo-terminal);
 * ``score()``: on the simulated workcell only, the simulator's verdict on the trial, used
   to *score* it, never fed to learning (``None`` on a real arm: only the monitors tell).
 
@@ -56,6 +56,7 @@ __all__ = ["Camera", "ImageFolderCamera", "Rig", "RigConfig", "Outcome", "Pictur
 logger = logging.getLogger(__name__)
 
 REST_OPENING_MM = 0.0  # the gripper at rest: fully closed (see the module doc)
+SIM_REPLY_TIMEOUT_S = 2.0  # s: the emulated controller's replies are never late
 
 
 class Camera(Protocol):
@@ -182,8 +183,15 @@ def _piece_pool(pieces: str, piece_size_mm: float) -> Any:
 
 
 @contextmanager
-def open_rig(cfg: RigConfig) -> Iterator[Rig]:
-    """A real arm on `cfg.port` with an image folder, or the simulated workcell; at rest."""
+def open_rig(cfg: RigConfig, *, line: str = "in-process") -> Iterator[Rig]:
+    """A real arm on `cfg.port` with an image folder, or the simulated workcell; at rest.
+
+    On the simulated workcell the arm's serial line is `line`: ``"in-process"`` (the
+    emulated controller in this process; the default) or ``"pty"`` (the same controller
+    behind a pseudo-terminal, as ``grasper emulator --deterministic`` serves it).  Both
+    carry the same bytes (tests/rtx/test_in_process.py); the pty costs two system calls
+    and two thread hand-overs per command.
+    """
     if cfg.port is not None:
         if cfg.images is None:
             raise ValueError("a real arm (`port`) needs camera images (`images` folder)")
@@ -194,16 +202,22 @@ def open_rig(cfg: RigConfig) -> Iterator[Rig]:
             rig.to_rest()
             yield rig
         return
+    if line not in ("in-process", "pty"):
+        raise ValueError(f"`line` must be 'in-process' or 'pty', got {line!r}")
+    from grasper.rtx.emulator.in_process import InProcessLine
     from grasper.rtx.emulator.pty_port import RtxEmulator
     from grasper.sim import Workcell
     from grasper.sim.camera import OverheadCamera
 
     world = Workcell(cfg.seed, pieces=_piece_pool(cfg.pieces, cfg.piece_size_mm), clutter=cfg.clutter,
                      trial=cfg.first_trial)
-    with RtxEmulator(world.backend) as emulator:
-        # deterministic emulator: one 8 ms frame of controller time per command, so no
-        # wall-clock spacing is needed and the host counts time in commands (reproducible)
-        with RtxArm.open(emulator.port, spacing_s=0.0, clock="commands") as arm:
+    # the deterministic controller clock: one 8 ms frame of controller time per command, so
+    # no wall-clock spacing is needed and the host counts time in commands (reproducible);
+    # a reply is never late, so a long reply timeout only guards against a stalled machine
+    emulator = InProcessLine(world.backend) if line == "in-process" else RtxEmulator(world.backend)
+    with emulator:
+        port = emulator if isinstance(emulator, InProcessLine) else emulator.port
+        with RtxArm.open(port, spacing_s=0.0, clock="commands", reply_timeout_s=SIM_REPLY_TIMEOUT_S) as arm:
             arm.home()
             rig = Rig(arm, _SimCamera(OverheadCamera(cfg.seed), world, cfg.first_trial), world, emulator,
                       first_scene=cfg.first_trial)
