@@ -37,6 +37,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from grasper.atomic import AtomicOutput
 from grasper.stats import mean_interval, trials_to_rolling, wilson_interval
 
 __all__ = ["CompareConfig", "Cell", "cells_for", "run_compare", "summarize_rows", "format_table",
@@ -173,6 +174,50 @@ def _worker(cell: Cell, piece_size_mm: float, progress: Any) -> list[dict[str, A
     return run_cell(cell, piece_size_mm, progress)
 
 
+CELL_ATTEMPTS = 3  # a cell whose process dies or whose run stops early is run again, this often
+
+
+def _run_cells(cells: list[Cell], cfg: CompareConfig, workers: int, ctx: Any, ticks: Any,
+               results: list[dict[str, Any]], bar: Any) -> list[dict[str, Any]]:
+    """Run cells in worker processes, one process per cell; retry a cell that fails.
+
+    A cell fails when its process dies (the pool breaks; the cells still pending are
+    resubmitted to a new pool) or a run in it stops early (an error that ends runs, e.g. the
+    serial line).  Its partial trials are dropped and it is run again from scratch, up to
+    ``CELL_ATTEMPTS`` times; then it is reported in ``failed_cells``, never silently lost.
+    """
+    from concurrent.futures.process import BrokenProcessPool
+
+    attempts = {i: 0 for i in range(len(cells))}
+    pending = list(range(len(cells)))
+    failed: list[dict[str, Any]] = []
+    while pending:
+        retry: list[int] = []
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, max_tasks_per_child=1) as pool:
+            futures = {pool.submit(_worker, cells[i], cfg.piece_size_mm, ticks): i for i in pending}
+            for i in pending:
+                attempts[i] += 1
+            for fut in as_completed(futures):
+                i = futures[fut]
+                try:
+                    results.extend(fut.result())
+                except BrokenProcessPool as err:
+                    why = f"worker process died: {err}"
+                except Exception as err:  # noqa: BLE001 - reported below, never lost
+                    why = f"{type(err).__name__}: {err}"
+                else:
+                    continue
+                if attempts[i] < CELL_ATTEMPTS:
+                    bar.write(f"cell seed {cells[i].seed} ({cells[i].runs[0].row}) failed, running it again: {why}")
+                    bar.total += sum(r.trials for r in cells[i].runs)
+                    retry.append(i)
+                else:
+                    failed.append({"seed": cells[i].seed, "rows": [r.row for r in cells[i].runs],
+                                   "attempts": attempts[i], "error": why})
+        pending = retry
+    return failed
+
+
 def run_compare(cfg: CompareConfig) -> dict[str, Any]:
     """Run every cell (in parallel worker processes) and summarize; the JSON document."""
     cells = cells_for(cfg)
@@ -198,19 +243,14 @@ def run_compare(cfg: CompareConfig) -> dict[str, Any]:
         drainer = threading.Thread(target=drain, daemon=True)
         drainer.start()
         try:
-            # one process per cell: each embeds its own SWI-Prolog with its own KB
-            with ProcessPoolExecutor(max_workers=min(workers, len(cells)), mp_context=ctx,
-                                     max_tasks_per_child=1) as pool:
-                futures = {pool.submit(_worker, c, cfg.piece_size_mm, ticks): c for c in cells}
-                for fut in as_completed(futures):
-                    results.extend(fut.result())
+            failed = _run_cells(cells, cfg, min(workers, len(cells)), ctx, ticks, results, bar)
         finally:
             stop.set()
             drainer.join()
             bar.close()
     results.sort(key=lambda r: (r["group"], r["row"], r["seed"]))
     doc = {"config": asdict(cfg), "rows": summarize_rows(results), "paired": paired_rows(results),
-           "runs": results}
+           "runs": results, "failed_cells": failed}
     return doc
 
 
@@ -341,6 +381,9 @@ def format_table(doc: dict[str, Any]) -> str:
                 out = ", ".join(f"{n} x {e}" for e, n in sorted(r["failures_by_outcome"].items(), key=lambda kv: -kv[1]))
                 lines.append(f"   {r['row']}: failed as {out}")
         lines.append("")
+    for f in doc.get("failed_cells", []):
+        lines.append(f"FAILED CELL (not in the rows): seed {f['seed']} {', '.join(f['rows'])} after "
+                     f"{f['attempts']} attempts: {f['error']}")
     if doc["paired"]:
         lines.append("paired differences in success, per seed, mean [95% t interval over seeds]:")
     for p in doc["paired"]:
@@ -389,7 +432,8 @@ def plot_curves(doc: dict[str, Any], path: Path, window: int = 10) -> Path:
                  fontsize=9)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
+    with AtomicOutput(path, keep_suffix=True) as out:  # the old PNG or the new one, never half
+        fig.savefig(out.temp, format="png")
     plt.close(fig)
     return path
 
