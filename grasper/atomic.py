@@ -30,7 +30,7 @@ import secrets
 import time
 from pathlib import Path
 
-__all__ = ["atomic_write_text", "move_aside", "stale_temp_files"]
+__all__ = ["atomic_write_text", "AtomicOutput", "move_aside", "stale_temp_files"]
 
 logger = logging.getLogger(__name__)
 
@@ -40,8 +40,9 @@ _TEMP_SUFFIX = ".tmp"
 _STALE_TEMP_AGE_S = 3600.0
 # Mode (before umask) of a newly created target; an existing target keeps its mode.
 _NEW_FILE_MODE = 0o666
-# ``<pid>-<8 hex>.tmp`` after the ``.<target name>.`` prefix.
-_TEMP_TAIL_RE = re.compile(r"(\d+)-[0-9a-f]{8}\.tmp")
+# ``<pid>-<8 hex>.tmp`` after the ``.<target name>.`` prefix (``.tmp.<ext>`` for an
+# :class:`AtomicOutput` that keeps the target's suffix for its writer).
+_TEMP_TAIL_RE = re.compile(r"(\d+)-[0-9a-f]{8}\.tmp(?:\.[A-Za-z0-9]{1,8})?")
 _TAG_RE = re.compile(r"[a-z][a-z0-9_]*")
 
 
@@ -118,14 +119,14 @@ def _remove_stale_temps(target: Path) -> None:
             pass
 
 
-def _open_temp(target: Path) -> tuple[Path, int]:
+def _open_temp(target: Path, suffix: str = "") -> tuple[Path, int]:
     try:
         mode = os.stat(target).st_mode & 0o7777
     except FileNotFoundError:
         mode = None
     while True:
         temp = target.with_name(
-            f".{target.name}.{os.getpid()}-{secrets.token_hex(4)}{_TEMP_SUFFIX}")
+            f".{target.name}.{os.getpid()}-{secrets.token_hex(4)}{_TEMP_SUFFIX}{suffix}")
         try:
             fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, _NEW_FILE_MODE)
         except FileExistsError:
@@ -133,6 +134,11 @@ def _open_temp(target: Path) -> tuple[Path, int]:
         if mode is not None:
             os.fchmod(fd, mode)
         return temp, fd
+
+
+def _resolved(target: Path) -> Path:
+    """The file a symbolic link names (so the link is kept), else ``target`` itself."""
+    return Path(os.path.realpath(target)) if os.path.islink(target) else target
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str, *,
@@ -143,7 +149,9 @@ def atomic_write_text(path: str | os.PathLike[str], text: str, *,
     file in the same folder, flushed and fsync-ed, renamed over ``path`` with
     ``os.replace``, and the folder is fsync-ed. Readers and crashes see the old file or
     the new one, never a mixture. Stale temp files of crashed writers to the same
-    target are removed first. An existing target keeps its permission bits.
+    target are removed first. An existing target keeps its permission bits. If
+    ``path`` is a symbolic link, the file it names is replaced (in that file's folder)
+    and the link is kept.
 
     Args:
         path: the file to create or replace; its folder must exist.
@@ -157,7 +165,7 @@ def atomic_write_text(path: str | os.PathLike[str], text: str, *,
         OSError: writing, syncing or renaming failed; the old file is then unchanged
             and the temp file is removed.
     """
-    target = _checked_path(path)
+    target = _resolved(_checked_path(path))
     if not isinstance(text, str):
         raise TypeError(f"`text` must be str, got {type(text).__name__}")
     data = text.encode(encoding)
@@ -177,6 +185,67 @@ def atomic_write_text(path: str | os.PathLike[str], text: str, *,
         raise
     _fsync_dir(target.parent)
     logger.debug("wrote %s (%d bytes) atomically", target, len(data))
+
+
+class AtomicOutput:
+    """A file written by a library that wants a path (rerun, matplotlib), committed atomically.
+
+    The writer writes :attr:`temp`, a temp file beside the target (named like those of
+    :func:`atomic_write_text`, so a crashed writer's temp is cleaned up the same way);
+    :meth:`commit` fsyncs it, renames it over the target and fsyncs the folder;
+    :meth:`discard` removes it.  As a context manager it commits on success and
+    discards on an exception.  A symbolic link as target is kept (its file is replaced).
+
+    Args:
+        path: the file to create or replace; its folder must exist.
+        keep_suffix: end the temp file's name with the target's suffix too
+            (``.x.png.<pid>-<hex>.tmp.png``), for writers that pick a format by it.
+    """
+
+    def __init__(self, path: str | os.PathLike[str], *, keep_suffix: bool = False) -> None:
+        self.target = _resolved(_checked_path(path))
+        _remove_stale_temps(self.target)
+        suffix = self.target.suffix if keep_suffix and re.fullmatch(r"\.[A-Za-z0-9]{1,8}", self.target.suffix) else ""
+        self.temp, fd = _open_temp(self.target, suffix)
+        os.close(fd)
+        self.done = False
+
+    def commit(self) -> Path:
+        """Make the written temp file the target, durably; returns the target."""
+        if self.done:
+            raise ValueError(f"output {self.target} was already committed or discarded")
+        try:
+            fd = os.open(self.temp, os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+            os.replace(self.temp, self.target)
+        except BaseException:
+            self.discard()
+            raise
+        self.done = True
+        _fsync_dir(self.target.parent)
+        return self.target
+
+    def discard(self) -> None:
+        """Remove the temp file; the target is left as it was."""
+        self.done = True
+        try:
+            self.temp.unlink()
+        except FileNotFoundError:
+            pass
+
+    def __enter__(self) -> AtomicOutput:
+        return self
+
+    def __exit__(self, kind: object, error: object, trace: object) -> None:
+        if self.done:
+            return
+        if kind is None:
+            self.commit()
+        else:
+            self.discard()
 
 
 def move_aside(path: str | os.PathLike[str], tag: str) -> str:

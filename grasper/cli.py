@@ -8,8 +8,12 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 from pathlib import Path
+
+from grasper import cli_types as T
+from grasper.errors import GrasperError
 
 __all__ = ["main", "build_parser"]
 
@@ -19,34 +23,24 @@ RECORDINGS = REPO_ROOT / "recordings"
 
 
 def _add_run_options(p: argparse.ArgumentParser, *, trials: int) -> None:
-    p.add_argument("--trials", type=int, default=trials, metavar="N", help="number of grasp trials (default %(default)s)")
-    p.add_argument("--seed", type=int, default=1, metavar="S", help="seed of the workcell and the scenes (default %(default)s)")
-    p.add_argument("--kb", type=Path, default=DEFAULT_KB, metavar="DIR",
+    p.add_argument("--trials", type=T.count, default=trials, metavar="N", help="number of grasp trials (default %(default)s)")
+    p.add_argument("--seed", type=T.seed, default=1, metavar="S", help="seed of the workcell and the scenes (default %(default)s)")
+    p.add_argument("--kb", type=T.kb_folder, default=DEFAULT_KB, metavar="DIR",
                    help="knowledge base to read and write (default: the repo's kb/)")
     p.add_argument("--fresh", action="store_true", help="start that KB from the initial knowledge (learned files are set aside, not deleted)")
     p.add_argument("--no-learn", action="store_true", help="never refine: the paper's non-tuning runs (fixed baseline)")
-    p.add_argument("--pieces", default="train", metavar="train|heldout|DIR",
+    p.add_argument("--pieces", type=T.pieces, default="train", metavar="train|heldout|DIR",
                    help="piece set: built-in training or held-out set, or a folder of PNG silhouettes / JSON polygons")
-    p.add_argument("--piece-size", type=float, default=60.0, metavar="MM", help="longest side of imported pieces (default %(default)s mm)")
-    p.add_argument("--clutter", choices=("none", "low", "high"), default="none", help="neighbouring pieces around the target")
-    p.add_argument("--json", type=Path, metavar="FILE", help="write the trial records and summary as JSON (and a learning-curve PNG beside it)")
-    p.add_argument("--rerun", type=Path, metavar="FILE.rrd", help="write a rerun recording of every trial")
-    p.add_argument("--port", metavar="DEVICE", help="a real RTX on this serial port (default: the emulated arm on a pseudo-terminal)")
-    p.add_argument("--images", type=Path, metavar="DIR", help="with --port: read camera images from this folder instead of a frame grabber")
+    p.add_argument("--piece-size", type=T.piece_size_mm, default=60.0, metavar="MM",
+                   help=f"longest side of imported pieces, {T.MIN_PIECE_MM:g} to {T.MAX_PIECE_MM:g} (default %(default)s mm)")
+    p.add_argument("--clutter", choices=T.CLUTTER, default="none", help="neighbouring pieces around the target")
+    p.add_argument("--json", type=T.output_file, metavar="FILE", help="write the trial records and summary as JSON (and a learning-curve PNG beside it)")
+    p.add_argument("--rerun", type=T.output_file, metavar="FILE.rrd", help="write a rerun recording of every trial")
+    p.add_argument("--port", type=T.port, metavar="DEVICE", help="a real RTX on this serial port (default: the emulated arm on a pseudo-terminal); needs --images")
+    p.add_argument("--images", type=T.folder, metavar="DIR", help="with --port: read camera images from this folder instead of a frame grabber")
     p.add_argument("--method", choices=("grasper", "guaranteed", "montecarlo", "tabular"), default="grasper",
                    help="the planner: GRASPER (default) or a comparison baseline of design.md section 5")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-
-
-def _int_list(text: str) -> tuple[int, ...]:
-    try:
-        return tuple(int(x) for x in text.split(",") if x.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
-
-
-def _word_list(text: str) -> tuple[str, ...]:
-    return tuple(x.strip() for x in text.split(",") if x.strip())
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -65,22 +59,22 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("demo", help="what `make demo` runs: fresh KB, 60 trials, low clutter, recordings/demo.*",
                        description="Fresh KB, 60 learning trials on the training pieces with low clutter, fixed seed; "
                        "writes recordings/demo.rrd, recordings/demo.json and recordings/demo.png.")
-    p.add_argument("--trials", type=int, default=60, metavar="N")
-    p.add_argument("--seed", type=int, default=7, metavar="S")
-    p.add_argument("--kb", type=Path, default=DEFAULT_KB, metavar="DIR",
+    p.add_argument("--trials", type=T.count, default=60, metavar="N")
+    p.add_argument("--seed", type=T.seed, default=7, metavar="S")
+    p.add_argument("--kb", type=T.kb_folder, default=DEFAULT_KB, metavar="DIR",
                    help="knowledge base the demo starts fresh and learns into (default: the repo's kb/)")
 
     p = sub.add_parser("explain", help="plan one scene and print the proof, the chosen parameters and why")
-    p.add_argument("--seed", type=int, default=1, metavar="S")
-    p.add_argument("--kb", type=Path, default=DEFAULT_KB, metavar="DIR")
-    p.add_argument("--pieces", default="train", metavar="train|heldout|DIR")
-    p.add_argument("--piece-size", type=float, default=60.0, metavar="MM")
-    p.add_argument("--clutter", choices=("none", "low", "high"), default="none")
-    p.add_argument("--trial", type=int, default=0, metavar="I", help="which scene of the seeded sequence (default 0)")
+    p.add_argument("--seed", type=T.seed, default=1, metavar="S")
+    p.add_argument("--kb", type=T.kb_folder, default=DEFAULT_KB, metavar="DIR")
+    p.add_argument("--pieces", type=T.pieces, default="train", metavar="train|heldout|DIR")
+    p.add_argument("--piece-size", type=T.piece_size_mm, default=60.0, metavar="MM")
+    p.add_argument("--clutter", choices=T.CLUTTER, default="none")
+    p.add_argument("--trial", type=T.index, default=0, metavar="I", help="which scene of the seeded sequence (default 0)")
 
     p = sub.add_parser("repl", help="SWI-Prolog toplevel with the KB loaded and Python in-process")
-    p.add_argument("--kb", type=Path, default=DEFAULT_KB, metavar="DIR")
-    p.add_argument("--records", type=Path, metavar="FILE.json", help="trial records to load for the helpers")
+    p.add_argument("--kb", type=T.kb_folder, default=DEFAULT_KB, metavar="DIR")
+    p.add_argument("--records", type=T.json_file, metavar="FILE.json", help="trial records to load for the helpers")
 
     sub.add_parser("emulator", help="run the emulated RTX controller on a pseudo-terminal and print its path",
                    add_help=False)
@@ -92,49 +86,102 @@ def build_parser() -> argparse.ArgumentParser:
                        "Prints the paired table (success with 95%% Wilson intervals, failures by expectation and by "
                        "outcome, trials to a rolling 90%%, preferences learned, tunings), writes the JSON and a plot "
                        "of the learning curves with their bands.")
-    p.add_argument("--seeds", type=_int_list, default=(1, 2, 3, 4, 5), metavar="S,S,...",
+    p.add_argument("--seeds", type=T.seed_list, default=(1, 2, 3, 4, 5), metavar="S,S,...",
                    help="workcell seeds (default 1,2,3,4,5)")
-    p.add_argument("--trials", type=int, default=60, metavar="N", help="trials a run (default %(default)s)")
-    p.add_argument("--clutter", type=_word_list, default=("low",), metavar="LEVEL,...",
+    p.add_argument("--trials", type=T.count, default=60, metavar="N", help="trials a run (default %(default)s)")
+    p.add_argument("--clutter", type=T.choice_list(T.CLUTTER), default=("low",), metavar="LEVEL,...",
                    help="clutter levels: none, low, high (default low)")
-    p.add_argument("--pieces", type=_word_list, default=("train",), metavar="SET,...",
+    p.add_argument("--pieces", type=T.piece_sets, default=("train",), metavar="SET,...",
                    help="piece sets to learn on: train, heldout or a folder (default train)")
-    p.add_argument("--transfer", default="heldout", metavar="SET|none",
+    p.add_argument("--transfer", type=_transfer, default="heldout", metavar="SET|none",
                    help="piece set for the transfer rows, learned KB vs initial KB, no learning (default heldout)")
-    p.add_argument("--transfer-trials", type=int, metavar="N", help="trials of a transfer run (default: --trials)")
-    p.add_argument("--baselines", type=_word_list, default=(), metavar="NAME,...|all",
+    p.add_argument("--transfer-trials", type=T.count, metavar="N", help="trials of a transfer run (default: --trials)")
+    p.add_argument("--baselines", type=T.choice_list(T.BASELINES, allow_all=True), default=(), metavar="NAME,...|all",
                    help="also run these design.md baselines: guaranteed, montecarlo, tabular, or all")
-    p.add_argument("--piece-size", type=float, default=60.0, metavar="MM", help="longest side of imported pieces")
-    p.add_argument("--workers", type=int, default=0, metavar="N", help="worker processes (default: one per core)")
-    p.add_argument("--json", type=Path, default=RECORDINGS / "compare.json", metavar="FILE",
+    p.add_argument("--piece-size", type=T.piece_size_mm, default=60.0, metavar="MM", help="longest side of imported pieces")
+    p.add_argument("--workers", type=T.workers, default=0, metavar="N", help="worker processes (default: one per core)")
+    p.add_argument("--json", type=T.output_file, default=RECORDINGS / "compare.json", metavar="FILE",
                    help="the comparison document (default %(default)s); the plot is written beside it as .png")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     p = sub.add_parser("bench", help="timings and learning figures against the baselines")
     p.add_argument("--quick", action="store_true", help="2 seeds, fewer trials, no baselines (a smoke run)")
-    p.add_argument("--json", type=Path, default=RECORDINGS / "bench.json", metavar="FILE")
-    p.add_argument("--seeds", type=_int_list, default=(1, 2, 3, 4, 5), metavar="S,S,...",
+    p.add_argument("--json", type=T.output_file, default=RECORDINGS / "bench.json", metavar="FILE")
+    p.add_argument("--seeds", type=T.seed_list, default=(1, 2, 3, 4, 5), metavar="S,S,...",
                    help="workcell seeds of the paired evaluations (default 1,2,3,4,5)")
-    p.add_argument("--workers", type=int, default=0, metavar="N", help="worker processes (default: one per core)")
+    p.add_argument("--workers", type=T.workers, default=0, metavar="N", help="worker processes (default: one per core)")
     return parser
 
 
+def _transfer(text: str) -> str:
+    return text if text == "none" else T.pieces(text)
+
+
+def _subparser(parser: argparse.ArgumentParser, command: str) -> argparse.ArgumentParser:
+    for action in parser._actions:  # argparse keeps the subcommands' parsers on this action
+        if isinstance(action, argparse._SubParsersAction) and command in action.choices:
+            return action.choices[command]
+    return parser
+
+
+def _check(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """Checks between arguments, as parse errors (exit status 2, the command's usage line)."""
+    parser = _subparser(parser, args.command)
+    if args.command == "trials":
+        if args.port is not None and args.images is None:
+            parser.error("argument --port: a real arm needs camera images: give --images DIR too")
+        if args.images is not None and args.port is None:
+            parser.error("argument --images: camera images are read only for a real arm: give --port too "
+                         "(the simulated workcell renders its own)")
+    for name in ("json", "rerun"):
+        path = getattr(args, name, None)
+        kb = getattr(args, "kb", DEFAULT_KB)
+        if path is not None and args.command in ("trials", "demo", "compare", "bench"):
+            try:
+                from grasper.paths import check_output_path
+
+                check_output_path(path, option=f"--{name}", not_inside=[kb])
+            except GrasperError as err:
+                parser.error(f"argument --{name}: {err}")
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run a `grasper` command; every failure is a one-line message and a status, never a traceback.
+
+    Status 2 for a bad argument or a run refused before it starts, 1 for a run stopped
+    early, 70 for an internal error (the traceback with ``-vv``), 130 on Ctrl-C.
+    """
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["emulator"]:
-        from grasper.rtx.emulator.cli import main as emulator_main
+    try:
+        if argv[:1] == ["emulator"]:
+            from grasper.rtx.emulator.cli import main as emulator_main
 
-        return emulator_main(argv[1:])
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    logging.basicConfig(level=(logging.WARNING, logging.INFO, logging.DEBUG)[min(args.verbose, 2)],
-                        format="%(levelname)s %(name)s: %(message)s")
-    if args.command is None:
-        parser.print_help()
-        return 0
-    from grasper import commands
+            return emulator_main(argv[1:])
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        logging.basicConfig(level=(logging.WARNING, logging.INFO, logging.DEBUG)[min(args.verbose, 2)],
+                            format="%(levelname)s %(name)s: %(message)s")
+        if args.command is None:
+            parser.print_help()
+            return 0
+        _check(parser, args)
+        from grasper import commands
 
-    return int(getattr(commands, args.command)(args))
+        return int(getattr(commands, args.command)(args))
+    except KeyboardInterrupt:
+        print("grasper: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # `grasper ... | head`: the reader went away; say nothing more
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+    except (GrasperError, OSError, ValueError) as err:
+        print(f"grasper: {err}", file=sys.stderr)
+        return 2
+    except Exception as err:  # noqa: BLE001 - a bug: one line for the user, the traceback with -vv
+        logging.getLogger("grasper").debug("internal error", exc_info=True)
+        print(f"grasper: internal error: {type(err).__name__}: {err} (run with -vv for the traceback)",
+              file=sys.stderr)
+        return 70
 
 
 if __name__ == "__main__":

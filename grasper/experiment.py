@@ -28,9 +28,12 @@ from typing import Any
 
 import numpy as np
 
+from grasper.atomic import AtomicOutput
 from grasper.errors import GrasperError, PlanningError, RunAbortedError
 from grasper.executor import Execution, Executor
 from grasper.kb import KnowledgeBase, Plan, Refinement
+from grasper.kb_lock import KbLease, hold_kb
+from grasper.paths import PathError, check_output_path, check_writable_folder
 from grasper.perception import PerceptionResult, perceive
 from grasper.records import TrialRecord, results_document, write_results
 from grasper.rig import Rig, RigConfig, open_rig
@@ -39,7 +42,8 @@ from grasper.viz.recording import TrialRecorder
 from grasper.viz.trial_view import log_trial
 from grasper.workcell import GRIPPER_MAX_OPENING_MM
 
-__all__ = ["RunConfig", "RunResult", "run_trials", "one_trial", "guarded_trial", "make_planner", "METHODS"]
+__all__ = ["RunConfig", "RunResult", "run_trials", "one_trial", "guarded_trial", "make_planner", "METHODS",
+           "check_outputs"]
 
 logger = logging.getLogger(__name__)
 
@@ -260,15 +264,72 @@ def guarded_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner:
                            outcome=f"error: {message}", error=message)
 
 
+def check_outputs(cfg: RunConfig) -> None:
+    """Refuse, before any trial, outputs the run could not write where asked (PathError).
+
+    Each output (the JSON, the learning-curve PNG beside it, the rerun recording) must be
+    a regular or new file in a writable folder, outside the KB folder, and distinct.
+    """
+    outputs: list[tuple[str, Path]] = []
+    if cfg.json_path is not None:
+        outputs += [("--json", Path(cfg.json_path)),
+                    ("the learning curve beside --json", Path(cfg.json_path).with_suffix(".png"))]
+    if cfg.rerun_path is not None:
+        outputs.append(("--rerun", Path(cfg.rerun_path)))
+    seen: dict[Path, str] = {}
+    for option, path in outputs:
+        p = check_output_path(path, option=option, not_inside=[cfg.kb_dir])
+        if p in seen:
+            raise PathError(f"{option} {p} is also {seen[p]}: give the outputs different names")
+        seen[p] = option
+
+
+def _open_kb(cfg: RunConfig) -> tuple[KnowledgeBase, KbLease | None]:
+    """The run's KB; a run that writes it (learning, --fresh) checks it can, and holds its lock."""
+    kb_dir = Path(cfg.kb_dir)
+    try:
+        kb_dir.mkdir(parents=True, exist_ok=True)  # a new KB folder starts from the initial theory
+    except OSError as err:
+        raise PathError(f"the knowledge base folder {kb_dir} cannot be created: {err.strerror}") from err
+    lease = None
+    if cfg.learn or cfg.fresh:
+        check_writable_folder(kb_dir, replaces="learned.pl")
+        lease = hold_kb(kb_dir)  # a second learner on this KB is refused here, before any trial
+    try:
+        return KnowledgeBase(kb_dir, fresh=cfg.fresh), lease
+    except BaseException:
+        if lease is not None:
+            lease.release()
+        raise
+
+
 def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None = None) -> RunResult:
-    """Run `cfg.trials` trials and write the JSON, the curve and the rerun file asked for."""
+    """Run `cfg.trials` trials and write the JSON, the curve and the rerun file asked for.
+
+    Before the first trial it refuses outputs it could not write (:func:`check_outputs`),
+    a KB folder a learning run could not save into, and a KB another process is learning
+    into.  The outputs are written atomically.
+    """
+    check_outputs(cfg)
     kb: KnowledgeBase | None = None
+    lease: KbLease | None = None
     if cfg.method == "grasper":
-        Path(cfg.kb_dir).mkdir(parents=True, exist_ok=True)  # a new KB folder starts from the initial theory
-        kb = KnowledgeBase(cfg.kb_dir, fresh=cfg.fresh)
+        kb, lease = _open_kb(cfg)
+    try:
+        return _run(cfg, kb, on_trial)
+    finally:
+        if lease is not None:
+            lease.release()
+
+
+def _run(cfg: RunConfig, kb: KnowledgeBase | None, on_trial: Callable[[TrialRecord], None] | None) -> RunResult:
     planner = make_planner(cfg, kb)
-    recorder = (TrialRecorder(cfg.rerun_path, parameters=kb.parameters() if kb is not None else ())
-                if cfg.rerun_path is not None else None)
+    rerun_out = None
+    if cfg.rerun_path is not None:
+        Path(cfg.rerun_path).parent.mkdir(parents=True, exist_ok=True)
+        rerun_out = AtomicOutput(cfg.rerun_path, keep_suffix=True)
+    recorder = (TrialRecorder(rerun_out.temp, parameters=kb.parameters() if kb is not None else ())
+                if rerun_out is not None else None)
     records: list[TrialRecord] = []
     prefs_before = len(kb.preferences()) if kb is not None else 0
     progress = _progress(cfg)
@@ -293,8 +354,9 @@ def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None
                 progress.set_postfix_str(f"success {sum(r.success for r in records)}/{len(records)}", refresh=False)
     finally:
         progress.close()
-        if recorder is not None:
+        if recorder is not None and rerun_out is not None:
             recorder.close()
+            rerun_out.commit()  # the recording of the trials that ran, complete
     learned = len(kb.preferences()) - prefs_before if kb is not None else 0
     doc = results_document(cfg.to_json(), records, learned)
     doc["summary"]["aborted"] = aborted

@@ -11,6 +11,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from grasper.atomic import AtomicOutput  # noqa: E402
+
 if TYPE_CHECKING:
     from grasper.records import TrialRecord
 
@@ -61,6 +63,7 @@ def plot_learning_curve(
     fig.tight_layout()
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p)
+    with AtomicOutput(p, keep_suffix=True) as out:  # the old PNG or the new one, never half
+        fig.savefig(out.temp, format="png")
     plt.close(fig)
     return p

@@ -72,10 +72,12 @@ PLANNER_PACKAGES = ("grasper.perception", "grasper.rtx.host")   # whole packages
 RUNNER_MODULES = {
     "grasper.bench",
     "grasper.cli",
+    "grasper.cli_types",        # argparse types of the command line
     "grasper.commands",
     "grasper.compare",
     "grasper.experiment",
     "grasper.explain",
+    "grasper.paths",            # up-front checks of a run's output paths and KB folder
     "grasper.rig",
     "grasper.rtx.bench",
     "grasper.stats",            # statistics of paired evaluations (bench, compare)
