@@ -1,7 +1,9 @@
 """An independent, third-party-style RTX client (Shearer/Wilson style), for the tests.
 
-Written from rtx-protocol.md only, not from GRASPER's driver: write the frame, sleep
-10 ms, read whatever is buffered.  Non-toggle IP switching by TOGGLE_ONCE + IDENTIFY.
+Written from rtx-protocol.md only, not from GRASPER's driver: write the frame, sleep a
+fixed 10 ms, read *once* whatever is buffered, and never resync, so a reply that is not
+there by then makes it lose sync for good (an assertion fails).  Non-toggle IP switching
+by TOGGLE_ONCE + IDENTIFY, when the wanted IP is not the one last identified.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ import time
 
 import serial
 
+READ_AFTER_S = 0.010  # the one read, this long after the write
 CTRLS = {"elbow": (1, 0), "shoulder": (1, 1), "zed": (1, 2), "yaw": (1, 3), "gripper": (1, 4),
          "wrist1": (0, 2), "wrist2": (0, 3)}
 
@@ -23,11 +26,13 @@ class ThirdPartyRtx:
         self.s = serial.Serial(path, 9600, serial.EIGHTBITS, serial.PARITY_NONE,
                                serial.STOPBITS_ONE, timeout=0, xonxoff=False, rtscts=False)
         self.ip = -1
+        self.commands = 0
         self.raw(b"\x00")  # GO to whoever listens, reply flushed (as Shearer does)
 
     def raw(self, frame: bytes) -> bytes:
         self.s.write(frame)
-        time.sleep(0.010)
+        time.sleep(READ_AFTER_S)
+        self.commands += 1
         return self.s.read(64)
 
     def identify(self) -> int:
@@ -39,6 +44,8 @@ class ThirdPartyRtx:
         return self.ip
 
     def select(self, ip: int) -> None:
+        if self.ip == ip:
+            return
         for _ in range(4):
             if self.identify() == ip:
                 return
@@ -66,6 +73,19 @@ class ThirdPartyRtx:
         ip, ctl = CTRLS[joint]
         lo, hi = value & 0xFF, (value >> 8) & 0xFF
         assert self.cmd(ip, bytes([0x58 + ctl, lo, hi])) == bytes([0xA0 | _ck(lo, hi)])
+
+    def motor_status(self, joint: str) -> int:
+        ip, ctl = CTRLS[joint]
+        r = self.cmd(ip, bytes([0x10 + ctl]))
+        assert len(r) == 3 and r[0] == 0x10 + ctl, r
+        return r[1]
+
+    def read_error(self, joint: str) -> int:
+        ip, ctl = CTRLS[joint]
+        r = self.cmd(ip, bytes([0x40 + ctl]))
+        assert len(r) == 3 and r[0] == 0x80 | _ck(r[1], r[2]), r
+        v = r[1] | r[2] << 8
+        return v - 0x10000 if v & 0x8000 else v
 
     def busy(self) -> bool:
         busy = False

@@ -1,8 +1,14 @@
-"""Shared fixtures: emulators on real ptys, homed arms, the kinematic stand-in."""
+"""Shared fixtures: emulators on real ptys (in this process or as `grasper emulator`), homed
+arms, the kinematic stand-in, a CPU load."""
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
 
 import pytest
 
@@ -46,3 +52,31 @@ def homed() -> Iterator[tuple[RtxEmulator, KinematicArm, RtxArm]]:
         arm.home()
         yield emu, backend, arm
         arm.disconnect()
+
+
+@contextmanager
+def cpu_load(processes: int = 2) -> Iterator[list[subprocess.Popen[bytes]]]:
+    """`processes` busy processes on the machine while the block runs (ended by their pids)."""
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(processes)]
+    try:
+        yield hogs
+    finally:
+        for hog in hogs:
+            hog.kill()
+            hog.wait()
+
+
+@contextmanager
+def emulator_process(*args: str) -> Iterator[str]:
+    """`grasper emulator ARGS` in its own process, as outside drivers run it; yields the pty path."""
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[2]))
+    proc = subprocess.Popen([sys.executable, "-m", "grasper.rtx.emulator.cli", *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        assert proc.stdout is not None
+        port = proc.stdout.readline().strip()
+        assert port.startswith("/dev/"), f"grasper emulator did not start: {proc.stderr.read() if proc.stderr else ''}"
+        yield port
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)

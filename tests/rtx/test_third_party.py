@@ -1,41 +1,85 @@
-"""Design to the protocol: an independent Shearer-style client drives the emulator."""
+"""Design to the protocol: independent Shearer-style clients drive `grasper emulator`, as
+outside drivers do: in its own process, on the wall clock, with two busy processes on the
+machine.  These are the timing tests issue 12 asks for; their bounds are the clients' own:
+a reply must be there when the read-once client reads, 10 ms after sending."""
 
 from __future__ import annotations
 
-from grasper.rtx.emulator.pty_port import RtxEmulator
-from grasper.rtx.emulator.standin import KinematicArm
+import time
 
-from .client import ThirdPartyRtx
+from .client import CTRLS, ThirdPartyRtx
+from .conftest import cpu_load, emulator_process
+
+ROUNDS = 20
+ZED_SPEED = 2000  # SPEED units (x 10 counts/s): the stand-in homes in a few polls
+ZED_STEP = 75  # counts (20 mm) away from the top end stop before each homing
+ZED_UP = 0x0010  # manual word, IP1: zed forward (up)
 
 
-def test_third_party_client_identifies_homes_and_moves(emulator: RtxEmulator, standin: KinematicArm) -> None:
-    c = ThirdPartyRtx(emulator.port)
-    try:
-        c.select(0)
-        assert c.ip == 0
-        c.select(1)
-        assert c.ip == 1
-        for ip in (0, 1):  # FREE_OFF "allow power" on both IPs
-            assert c.cmd(ip, b"\x27") == b"\x00"
-        for j in ("zed", "shoulder", "elbow", "yaw", "gripper"):
-            c.write_param(j, 4, 150)  # SPEED 150
-            c.write_param(j, 10, 30)  # MAX_FORCE 30
-        # home the zed the Shearer way: manual forward, wait for tasks, set max, move to 0
-        c.manual(1, 0x0010)
-        c.wait()
-        assert c.cmd(1, b"\x12")[1] & 0x08  # motor status: axis reset at the end stop
-        c.set_position("zed", 0)
-        c.manual(1, 0x0000)
-        assert abs(standin.position("zed")) < 0.5  # at the top of travel
-        # numeric move of zed and shoulder (relative to where they are now)
-        c.set_position("shoulder", 0)
-        c.write_param("zed", 3, -375)  # NEW_POSITION: 100 mm down
-        c.write_param("shoulder", 3, 292)  # +10 deg
-        s0 = standin.position("shoulder")
-        c.go(1, 0x02 | 0x04)
-        c.wait()
-        assert abs(c.read_position("zed") + 375) <= 1
-        assert abs(standin.position("zed") + 100.0) < 0.5
-        assert abs(standin.position("shoulder") - s0 - 10.0) < 0.1
-    finally:
-        c.close()
+def _home_zed(c: ThirdPartyRtx) -> None:
+    """Shearer's homing of one joint: manual forward until the axis trips at its end stop."""
+    c.manual(1, ZED_UP)
+    for _ in range(100):
+        if c.motor_status("zed") & 0x08:  # axis reset: at the end stop
+            break
+    else:
+        raise AssertionError("zed never reached its end stop")
+    c.set_position("zed", 0)
+    c.manual(1, 0x0000)
+
+
+def _move(c: ThirdPartyRtx, zed: int, shoulder: int) -> None:
+    c.write_param("zed", 3, zed)  # NEW_POSITION
+    c.write_param("shoulder", 3, shoulder)
+    c.go(1, 0x02 | 0x04)
+    for _ in range(100):
+        if not c.motor_status("zed") & 0x01 and not c.motor_status("shoulder") & 0x01:
+            return
+    raise AssertionError("move did not end")
+
+
+def test_a_read_once_client_homes_and_moves_20_times_in_a_row_under_load() -> None:
+    with emulator_process("--backend", "standin") as port, cpu_load(2):
+        c = ThirdPartyRtx(port)
+        try:
+            c.select(0)
+            assert c.ip == 0
+            c.select(1)
+            assert c.ip == 1
+            for ip in (0, 1):  # FREE_OFF "allow power" on both IPs
+                assert c.cmd(ip, b"\x27") == b"\x00"
+            c.write_param("zed", 4, ZED_SPEED)
+            c.write_param("zed", 2, 100)  # ERROR_LIMIT: trips 100 counts into the stop
+            c.write_param("shoulder", 4, 500)
+            c.set_position("shoulder", 0)
+            for k in range(ROUNDS):
+                _home_zed(c)
+                shoulder = 40 if k % 2 else -40
+                _move(c, -ZED_STEP, shoulder)
+                assert c.read_position("zed") == -ZED_STEP
+                assert abs(c.read_position("zed") - c.read_error("zed") + ZED_STEP) <= 1  # it moved
+                assert abs(c.read_position("shoulder") - c.read_error("shoulder") - shoulder) <= 1
+            assert c.commands > 15 * ROUNDS  # every one answered within the 10 ms
+        finally:
+            c.close()
+
+
+def test_a_client_that_sleeps_a_second_after_a_move_sees_real_time_motion() -> None:
+    speed = 50  # SPEED units: 500 counts/s
+    with emulator_process("--backend", "mujoco") as port, cpu_load(2):
+        c = ThirdPartyRtx(port)
+        try:
+            for ip in (0, 1):
+                assert c.cmd(ip, b"\x27") == b"\x00"
+            c.set_position("zed", 0)
+            c.write_param("zed", 4, speed)
+            c.write_param("zed", 3, -3000)
+            t0 = time.monotonic() - 0.005  # the go was executed about when the write arrived
+            c.go(1, 1 << CTRLS["zed"][1])
+            time.sleep(1.0)
+            t1 = time.monotonic()
+            travelled = -c.read_position("zed")  # the set-point: where the servo has got to
+        finally:
+            c.close()
+    expected = 10 * speed * (t1 - t0)  # counts in the wall time between go and read
+    assert expected * 0.9 - 10 <= travelled <= expected * 1.1 + 10, (travelled, expected)

@@ -54,6 +54,7 @@ def _parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--backend", choices=("auto", "mujoco", "standin"), default="auto",
                    help="mechanism: the MuJoCo workcell (auto: if importable) or the kinematic stand-in")
     p.add_argument("--seed", type=int, default=0, help="workcell seed for the MuJoCo backend")
+    p.set_defaults(deterministic=False)
     clock = p.add_mutually_exclusive_group()
     clock.add_argument("--realtime", dest="deterministic", action="store_false",
                        help="servos paced by the wall clock (the default)")
