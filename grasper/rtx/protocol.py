@@ -37,6 +37,10 @@ class Layout(Enum):
 
 
 class Op(Enum):
+    """Command families (rtx-protocol.md section 2.5); members hash by identity (speed)."""
+
+    __hash__ = object.__hash__  # an Enum member is its own singleton: identity is equality
+
     GO = "GO"
     IDENTIFY = "IDENTIFY"
     INIT = "INIT"
@@ -235,6 +239,8 @@ class Code(IntEnum):
 
 
 class ReplyKind(Enum):
+    __hash__ = object.__hash__  # (as Op)
+
     SIMPLE = "simple"  # 0x0_, 1 byte
     STATUS = "status"  # 0x1_, 3 bytes [echo, status, byte2]
     IDENT = "ident"  # 0x2_, 1 byte

@@ -30,7 +30,7 @@ from grasper.rtx.protocol import Drive, Param, Status
 
 __all__ = [
     "Axis", "DEFAULT_PARAMS", "DRIVE_FULL_SCALE", "SPEED_COUNTS_PER_S", "SERVO_PARAMS",
-    "clamp16",
+    "clamp16", "default_params", "N_PARAMS",
 ]
 
 DRIVE_FULL_SCALE = 100  # MAX_FORCE / CURRENT_FORCE units at the actuator's peak force
@@ -51,6 +51,19 @@ DEFAULT_PARAMS: dict[Param, int] = {  # restored by IP_DEFAULT and IP_RESET [our
 }
 SERVO_PARAMS = frozenset({Param.ERROR_LIMIT, Param.SPEED, Param.KP, Param.KI, Param.KD,
                           Param.DEAD_BAND, Param.MAX_FORCE, Param.ACCELERATION_TIME})
+N_PARAMS = 16
+
+
+def default_params() -> list[int]:
+    """A fresh parameter table, indexed by parameter code (codes the axis computes read 0)."""
+    return [DEFAULT_PARAMS.get(Param(code), 0) for code in range(N_PARAMS)]
+
+
+_SPEED, _MAX_FORCE, _ERROR_LIMIT, _DEAD_BAND = (int(p) for p in (Param.SPEED, Param.MAX_FORCE,
+                                                                   Param.ERROR_LIMIT, Param.DEAD_BAND))
+_CURRENT_POSITION, _CP_ERROR, _CURRENT_FORCE, _ACTUAL_POSITION = (
+    int(p) for p in (Param.CURRENT_POSITION, Param.CP_ERROR, Param.CURRENT_FORCE, Param.ACTUAL_POSITION))
+_FORWARD, _REVERSE = Drive.FORWARD, Drive.REVERSE
 SETTLE_TICKS = 4  # ticks without encoder motion that end a task whose setpoint has arrived
 STILL_COUNTS = 0.5  # encoder change per tick below which the axis counts as still
 OVERTRAVEL_FORCE_PER_COUNT = 1.0  # drive units per count of push into an end stop
@@ -65,7 +78,7 @@ class Axis:
     """State of one controller; `motor` is None for an unused controller slot."""
 
     motor: MotorSpec | None
-    params: dict[Param, int] = field(default_factory=lambda: dict(DEFAULT_PARAMS))
+    params: list[int] = field(default_factory=default_params)  # indexed by parameter code
     offset: float = 0.0  # counts = offset + counts_per_unit * motor units
     setpoint: float = 0.0
     actual: float = 0.0
@@ -114,47 +127,54 @@ class Axis:
         self.actual = self.setpoint = counts
         self.target, self.task = None, False
 
-    def read(self, code: Param) -> int:
-        code = Param(code)
-        if code is Param.CURRENT_POSITION:
+    def read(self, code: int) -> int:
+        """Parameter `code` (a :class:`Param`) as the IP reports it."""
+        if code == _CURRENT_POSITION:
             return clamp16(self.setpoint)
-        if code is Param.CP_ERROR:
-            return clamp16(self.error)
-        if code is Param.CURRENT_FORCE:
+        if code == _CP_ERROR:
+            return clamp16(self.setpoint - self.actual)
+        if code == _CURRENT_FORCE:
             return self.force
-        if code is Param.ACTUAL_POSITION:
+        if code == _ACTUAL_POSITION:
             return clamp16(self.actual)
         return self.params[code]
 
     def advance_setpoint(self, dt: float) -> None:
-        if not self.powered:
+        if not (self.engaged and not self.limp):
             return
-        step = max(0, self.params[Param.SPEED]) * SPEED_COUNTS_PER_S * dt
-        if self.manual is Drive.FORWARD:
+        manual = self.manual
+        if manual is not _FORWARD and manual is not _REVERSE and self.target is None:
+            return  # holding: the set-point stays
+        step = max(0, self.params[_SPEED]) * SPEED_COUNTS_PER_S * dt
+        if manual is _FORWARD:
             self.setpoint += step
-        elif self.manual is Drive.REVERSE:
+        elif manual is _REVERSE:
             self.setpoint -= step
-        elif self.target is not None:
-            d = self.target - self.setpoint
-            self.setpoint = self.target if abs(d) <= step else self.setpoint + step * (1 if d > 0 else -1)
+        else:
+            target = self.target
+            assert target is not None
+            d = target - self.setpoint
+            self.setpoint = target if abs(d) <= step else self.setpoint + step * (1 if d > 0 else -1)
 
     def update(self, actual: float, effort: float, overtravel_counts: float) -> None:
         """New encoder reading: forces, error-limit trip, task completion."""
         moved = abs(actual - self.actual)
         self.actual = actual
-        if not self.powered:
+        if not (self.engaged and not self.limp):
             self.setpoint, self.force, self.task = actual, 0, False
             return
-        max_force = max(0, self.params[Param.MAX_FORCE])
+        params = self.params
+        max_force = max(0, params[_MAX_FORCE])
         push = OVERTRAVEL_FORCE_PER_COUNT * abs(overtravel_counts)
         self.force = int(round(min(max_force, max(effort * DRIVE_FULL_SCALE, push))))
         self.still_ticks = self.still_ticks + 1 if moved < STILL_COUNTS else 0
-        if abs(self.error) > max(0, self.params[Param.ERROR_LIMIT]):
+        error = self.setpoint - actual
+        if abs(error) > max(0, params[_ERROR_LIMIT]):
             self.error_exceeded = self.reset = True
             self.halt()
             return
         if self.target is not None and self.setpoint == self.target:
-            arrived = abs(self.error) <= max(1, self.params[Param.DEAD_BAND])
+            arrived = abs(error) <= max(1, params[_DEAD_BAND])
             if arrived or self.still_ticks >= SETTLE_TICKS:
                 # at rest short of the target with the drive at its limit: a stall
                 self.stopped = not arrived and self.force >= max_force

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from grasper.rtx.emulator.arm_backend import ArmBackend
-from grasper.rtx.emulator.axis import DEFAULT_PARAMS, DRIVE_FULL_SCALE, Axis
+from grasper.rtx.emulator.axis import DRIVE_FULL_SCALE, Axis, default_params
 from grasper.rtx.emulator.handlers import dispatch
 from grasper.rtx.emulator.mechanism import MOTOR_NAMES, Mechanism
 from grasper.rtx.emulator.programs import IpProgram
@@ -98,16 +98,14 @@ class Controller:
         for ip in self.ips:
             if ip.program is not None and not ip.program.step():
                 ip.program = None
-        axes, cpu = self._axes, self._cpu
+        axes, cpu, mech = self._axes, self._cpu, self.mech
         for a in axes:
             a.advance_setpoint(dt)
-        units = {m: (a.setpoint - a.offset) / k for m, a, k in zip(MOTOR_NAMES, axes, cpu, strict=True)}
-        over = self.mech.command(units)
-        self.mech.step(dt)
+        over = mech.command_list([(a.setpoint - a.offset) / k for a, k in zip(axes, cpu, strict=True)])
+        mech.step(dt)
         self.time_s += dt
-        pos, eff = self.mech.positions(), self.mech.efforts()
-        for m, a, k in zip(MOTOR_NAMES, axes, cpu, strict=True):
-            a.update(a.offset + k * pos[m], eff[m], over[m] * k)
+        for a, k, p, e, o in zip(axes, cpu, mech.position_list(), mech.effort_list(), over, strict=True):
+            a.update(a.offset + k * p, e, o * k)
 
     def attach(self, backend: ArmBackend) -> None:
         """Swap the mechanism, keeping all controller state (counts stay continuous)."""
@@ -122,7 +120,7 @@ class Controller:
         pos = self.mech.positions()
         for a in ip.real_axes():
             assert a.motor is not None
-            a.params = dict(DEFAULT_PARAMS)
+            a.params = default_params()
             a.actual = a.offset + a.motor.counts_per_unit * pos[a.motor.name]
             a.redefine(0.0)
             a.halt()

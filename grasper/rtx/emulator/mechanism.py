@@ -31,6 +31,7 @@ END_STOPS: dict[str, tuple[float, float]] = {  # physical joint ranges (backend 
     "roll": (-132.0, 181.0),
 }
 MOTOR_NAMES: tuple[str, ...] = ("elbow", "shoulder", "zed", "yaw", "gripper", "wrist1", "wrist2")
+_DIRECT = tuple((MOTOR_NAMES.index(j), j, END_STOPS[j]) for j in ("zed", "shoulder", "elbow", "gripper"))
 MIN_FORCE_FRACTION = 1e-3  # what MAX_FORCE 0 / a free motor maps to (the protocol wants > 0)
 WRIST_FREE_EFFORT = 0.01  # effort fraction of the modelled wrist motors
 ATTACH_MOVE_S = 2.0  # time given a newly attached backend to reach the current pose, per stage
@@ -51,48 +52,58 @@ class Mechanism:
         self._force_fraction: dict[str, float] = {}
         self.physics_s = 0.0  # wall time spent in the backend's step (the simulator's physics)
 
-    # -- readings ---------------------------------------------------------------------
-    def positions(self) -> dict[str, float]:
-        """Motor positions in motor units, from the backend encoders."""
+    # -- readings (lists in MOTOR_NAMES order, for the servo tick; dicts by name) ------------
+    def position_list(self) -> list[float]:
+        """Motor positions in motor units, from the backend encoders, in MOTOR_NAMES order."""
         b = self.backend
         elbow = b.position("elbow")
-        return {
-            "elbow": elbow,
-            "shoulder": b.position("shoulder"),
-            "zed": b.position("zed"),
-            "yaw": b.position("yaw") + elbow / 2.0,
-            "gripper": b.position("gripper"),
-            "wrist1": self._pitch + self._roll,
-            "wrist2": self._pitch - self._roll,
-        }
+        return [elbow, b.position("shoulder"), b.position("zed"), b.position("yaw") + elbow / 2.0,
+                b.position("gripper"), self._pitch + self._roll, self._pitch - self._roll]
+
+    def effort_list(self) -> list[float]:
+        """Motor efforts as fractions of peak, 0..1, in MOTOR_NAMES order."""
+        e = self.backend.effort
+        return [float(e("elbow")), float(e("shoulder")), float(e("zed")), float(e("yaw")),
+                float(e("gripper")), WRIST_FREE_EFFORT, WRIST_FREE_EFFORT]
+
+    def positions(self) -> dict[str, float]:
+        """Motor positions in motor units, from the backend encoders."""
+        return dict(zip(MOTOR_NAMES, self.position_list(), strict=True))
 
     def efforts(self) -> dict[str, float]:
         """Motor efforts as fractions of peak, 0..1."""
-        out = {j: float(self.backend.effort(j)) for j in JOINTS}
-        out["wrist1"] = out["wrist2"] = WRIST_FREE_EFFORT
-        return out
+        return dict(zip(MOTOR_NAMES, self.effort_list(), strict=True))
 
     # -- commands -----------------------------------------------------------------------
-    def command(self, setpoints: dict[str, float]) -> dict[str, float]:
-        """Send motor setpoints (motor units); returns the overtravel beyond the end stops."""
-        over: dict[str, float] = {}
+    def command_list(self, setpoints: list[float]) -> list[float]:
+        """Send motor setpoints (motor units, MOTOR_NAMES order); the overtravel beyond the stops.
+
+        The backend gets zed, shoulder, elbow, gripper, then the yaw hinge (motor - elbow / 2
+        from the elbow's encoder); the differential wrist is modelled here.
+        """
+        over = [0.0] * 7
         b = self.backend
         elbow_pos = b.position("elbow")
-        for joint in ("zed", "shoulder", "elbow", "gripper"):
-            sp = setpoints[joint]
-            clamped = _clamp(sp, END_STOPS[joint])
-            over[joint] = sp - clamped
+        for i, joint, (lo, hi) in _DIRECT:
+            sp = setpoints[i]
+            clamped = min(max(sp, lo), hi)
+            over[i] = sp - clamped
             b.set_setpoint(joint, clamped)
-        hinge = setpoints["yaw"] - elbow_pos / 2.0
+        hinge = setpoints[3] - elbow_pos / 2.0
         clamped = _clamp(hinge, END_STOPS["yaw"])
-        over["yaw"] = hinge - clamped
+        over[3] = hinge - clamped
         b.set_setpoint("yaw", clamped)
-        m1, m2 = setpoints["wrist1"], setpoints["wrist2"]
+        m1, m2 = setpoints[5], setpoints[6]
         pitch, roll = (m1 + m2) / 2.0, (m1 - m2) / 2.0
         self._pitch, self._roll = _clamp(pitch, END_STOPS["pitch"]), _clamp(roll, END_STOPS["roll"])
         dp, dr = pitch - self._pitch, roll - self._roll
-        over["wrist1"], over["wrist2"] = dp + dr, dp - dr
+        over[5], over[6] = dp + dr, dp - dr
         return over
+
+    def command(self, setpoints: dict[str, float]) -> dict[str, float]:
+        """Send motor setpoints by name (motor units); returns the overtravel beyond the end stops."""
+        over = self.command_list([setpoints[m] for m in MOTOR_NAMES])
+        return dict(zip(MOTOR_NAMES, over, strict=True))
 
     def set_force_limit(self, motor: str, fraction: float) -> None:
         """Cap a motor's drive (fraction of peak); wrist motors are modelled, no backend call."""

@@ -32,7 +32,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from grasper.rtx.emulator.axis import DEFAULT_PARAMS, Axis
+from grasper.rtx.emulator.axis import DEFAULT_PARAMS, Axis, default_params
 from grasper.rtx.protocol import Drive, Param
 
 if TYPE_CHECKING:
@@ -131,7 +131,8 @@ class IpProgram:
 
     def _set(self, motor: str, params: Mapping[Param, int]) -> None:
         a = self.axes[motor]
-        a.params.update(params)
+        for code, value in params.items():
+            a.params[code] = value
         self.c.apply_force(a)
 
     def _origin(self, reload: bool = True) -> None:
@@ -141,8 +142,8 @@ class IpProgram:
             a.redefine(0.0)
             a.stopped = a.error_exceeded = a.reset = False
             if reload:
-                a.params.update({p: DEFAULT_PARAMS[p] for p in (Param.SPEED, Param.MAX_FORCE,
-                                                                Param.ERROR_LIMIT)})
+                for code in (Param.SPEED, Param.MAX_FORCE, Param.ERROR_LIMIT):
+                    a.params[code] = DEFAULT_PARAMS[code]
                 self.c.apply_force(a)
 
     def _drive_until_stalled(self, stage: Stage) -> Iterator[None]:
@@ -180,7 +181,7 @@ class IpProgram:
             a.redefine(float(FACTORY_COUNTS[name]))
         yield from self._move_to({name: END_COUNTS[name] for name in self.axes})
         for a in self.axes.values():
-            a.params = dict(DEFAULT_PARAMS)
+            a.params = default_params()
             a.stopped = a.error_exceeded = a.reset = False
             self.c.apply_force(a)
 

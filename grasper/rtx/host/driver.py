@@ -18,6 +18,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 from grasper.rtx.errors import ArmError, JointLimitError, MotionBlockedError
@@ -35,6 +36,7 @@ from grasper.rtx.protocol import READ_ONLY_PARAMS, Command, Drive, Op, Param, St
 __all__ = ["RtxDriver", "DriverConfig"]
 
 logger = logging.getLogger(__name__)
+_command = lru_cache(maxsize=8192)(Command)  # checked once: a trial repeats a few hundred commands
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,7 +87,7 @@ class RtxDriver:
 
     # -- supervisory -----------------------------------------------------------------------
     def send(self, ip: int, op: Op, index: int = 0, value: int = 0, filler: int = 0) -> Any:
-        return self.link.command(ip, Command(op, index, value, filler))
+        return self.link.command(ip, _command(op, index, value, filler))
 
     def both(self, op: Op) -> None:
         """Send a one-byte supervisory command to IP0 and IP1."""

@@ -21,6 +21,7 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Literal, Protocol
 
 from grasper.rtx.errors import ArmError, ProtocolError, SerialTimeoutError
@@ -48,6 +49,14 @@ _ACK_OPS = frozenset({
     Op.TOGGLE_ONCE, Op.TOGGLE_ON, Op.MANUAL_GO, Op.NUMERIC_GO, Op.INTERPOLATE,
 })
 STOP_OPS = {"dead": Op.DEAD_STOP, "ramp": Op.RAMP_STOP, "free": Op.FREE_STOP}
+_REPLY_KIND = {  # the reply each data command must get (its checksum checked too)
+    Op.VERSION: ReplyKind.VERSION, Op.READ_ERROR: ReplyKind.IMM_READ,
+    Op.READ_POSITION: ReplyKind.IMM_READ, Op.WRITE_POSITION: ReplyKind.IMM_WRITE,
+    Op.READ_SELECT: ReplyKind.READ_SELECTED, Op.READ_FETCH: ReplyKind.DEF_READ,
+    Op.WRITE_SELECT: ReplyKind.WRITE_SELECTED, Op.WRITE_VALUE: ReplyKind.DEF_WRITE,
+}
+_frame = lru_cache(maxsize=8192)(encode_command)  # a trial sends a few hundred distinct frames
+
 
 
 class AxisBusyError(ArmError):
@@ -139,34 +148,37 @@ class RtxLink:
     # -- raw exchange -------------------------------------------------------------------------
     def exchange(self, cmd: Command) -> Reply:
         """Send one frame to whichever IP is selected and read its reply (no retries)."""
-        frame = encode_command(cmd)
-        wait = self._last_start + self.config.spacing_s - time.monotonic()
-        if wait > 0:
-            time.sleep(wait)
-        stale = self.port.in_waiting
+        frame = _frame(cmd)
+        port, traffic = self.port, self.traffic
+        spacing = self.config.spacing_s
+        if spacing > 0:
+            wait = self._last_start + spacing - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)
+        stale = port.in_waiting
         if stale:
-            junk = self.port.read(stale)
-            self.traffic.bytes_in += len(junk)
+            junk = port.read(stale)
+            traffic.bytes_in += len(junk)
             logger.debug("discarded %d stale bytes %s", len(junk), junk.hex())
         self._last_start = time.monotonic()
-        self.port.write(frame)
-        self.traffic.commands += 1
-        self.traffic.bytes_out += len(frame)
-        first = self.port.read(1)
-        rest = b""
-        if first:
-            n = reply_length(first[0], version=cmd.op is Op.VERSION)
-            rest = self.port.read(n - 1) if n > 1 else b""
-        data = first + rest
-        self.traffic.bytes_in += len(data)
-        logger.debug("-> %s %s <- %s", cmd.name, frame.hex(), data.hex() or "(nothing)")
-        if not first or len(data) < reply_length(first[0], cmd.op is Op.VERSION):
-            self.traffic.timeouts += 1
+        port.write(frame)
+        traffic.commands += 1
+        traffic.bytes_out += len(frame)
+        version = cmd.op is Op.VERSION
+        data = port.read(1)
+        n = reply_length(data[0], version) if data else 1
+        if n > 1:
+            data += port.read(n - 1)
+        traffic.bytes_in += len(data)
+        if logger.isEnabledFor(logging.DEBUG):
+            logger.debug("-> %s %s <- %s", cmd.name, frame.hex(), data.hex() or "(nothing)")
+        if len(data) < n or not data:
+            traffic.timeouts += 1
             raise SerialTimeoutError(f"no complete reply to {cmd.name} ({frame.hex()}) "
                                      f"within {self.config.reply_timeout_s:.3f} s: got {data.hex() or 'nothing'}")
-        reply = decode_reply(data, version=cmd.op is Op.VERSION)
+        reply = decode_reply(data, version=version)
         if reply is None:
-            self.traffic.bad_replies += 1
+            traffic.bad_replies += 1
             raise ProtocolError(f"undecodable reply {data.hex()} to {cmd.name}")
         return reply
 
@@ -190,21 +202,20 @@ class RtxLink:
         op, k = cmd.op, reply.kind
         if k is ReplyKind.SIMPLE and reply.code == Code.AXIS_BUSY and op is Op.NUMERIC_GO:
             raise AxisBusyError(f"AXIS_BUSY from IP{ip} for {cmd.name}")
-        ok = {
-            Op.GO: (k is ReplyKind.SIMPLE and reply.code == Code.ACK) or k is ReplyKind.IDENT,
-            Op.IDENTIFY: k is ReplyKind.IDENT and reply.code in (0, 1) and (ip is None or reply.code == ip),
-            Op.MOTOR_STATUS: k is ReplyKind.STATUS and reply.code == cmd.index,
-            Op.GENERAL_STATUS: k is ReplyKind.STATUS and reply.code == 7,
-            Op.VERSION: k is ReplyKind.VERSION,
-            Op.READ_ERROR: k is ReplyKind.IMM_READ and reply.checksum_ok(),
-            Op.READ_POSITION: k is ReplyKind.IMM_READ and reply.checksum_ok(),
-            Op.WRITE_POSITION: k is ReplyKind.IMM_WRITE and reply.checksum_ok(cmd.value),
-            Op.READ_SELECT: k is ReplyKind.READ_SELECTED,
-            Op.READ_FETCH: k is ReplyKind.DEF_READ and reply.checksum_ok(),
-            Op.WRITE_SELECT: k is ReplyKind.WRITE_SELECTED,
-            Op.WRITE_VALUE: k is ReplyKind.DEF_WRITE and reply.checksum_ok(cmd.value),
-            Op.IP_RESET: True,
-        }.get(op, op in _ACK_OPS and k is ReplyKind.SIMPLE and reply.code == Code.ACK)
+        if op in _ACK_OPS:
+            ok = k is ReplyKind.SIMPLE and reply.code == Code.ACK
+        elif op is Op.IDENTIFY:
+            ok = k is ReplyKind.IDENT and reply.code in (0, 1) and (ip is None or reply.code == ip)
+        elif op is Op.GO:
+            ok = (k is ReplyKind.SIMPLE and reply.code == Code.ACK) or k is ReplyKind.IDENT
+        elif op is Op.MOTOR_STATUS:
+            ok = k is ReplyKind.STATUS and reply.code == cmd.index
+        elif op is Op.GENERAL_STATUS:
+            ok = k is ReplyKind.STATUS and reply.code == 7
+        else:
+            expected = _REPLY_KIND.get(op)
+            ok = op is Op.IP_RESET or (k is expected and reply.checksum_ok(
+                cmd.value if k in (ReplyKind.IMM_WRITE, ReplyKind.DEF_WRITE) else None))
         if not ok:
             self.traffic.bad_replies += 1
             raise ProtocolError(f"unexpected reply {reply} to {cmd.name} on IP{ip}")
