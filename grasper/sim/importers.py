@@ -145,7 +145,12 @@ def piece_from_png(path: str | Path, size_mm: float = DEFAULT_SIZE_MM) -> PieceS
     pixels = _png_pixels(p)
     if pixels is not None and pixels > _MAX_PIXELS:
         raise _reject(p.stem, f"the image has {pixels} pixels, more than the {_MAX_PIXELS} read")
-    image = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
+    level = cv2.utils.logging.getLogLevel()
+    cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)  # a broken file: our message only
+    try:
+        image = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
+    finally:
+        cv2.utils.logging.setLogLevel(level)
     if image is None:
         raise _reject(p.stem, f"cannot read image {str(p)!r}")
     return scale_to_size(p.stem, silhouette_outline(image, p.stem), size_mm)
