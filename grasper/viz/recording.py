@@ -1,151 +1,147 @@
-"""rerun recordings of grasp trials: entity paths, the default blueprint, loggers.
+"""rerun recordings of grasp trials: the stream, its timelines, the learning curve.
 
-Entity paths mirror the data flow (perception -> plan -> execution -> refinement)::
+One :class:`TrialRecorder` writes one ``.rrd`` file for a run (an explicit stream, no
+global state) with the default layout of :mod:`grasper.viz.blueprint`; entity paths are
+in :mod:`grasper.viz.paths`; what one trial logs is :func:`grasper.viz.trial_view.log_trial`.
 
-    camera/image               the overhead image (static per trial)
-    camera/contours            sensed contours (pixels)
-    camera/ngons               n-gon approximations (pixels)
-    camera/face_pairs          the target's faces (candidate pairs), the chosen pair highlighted
-    camera/fingers/planned     planned pad footprints
-    camera/fingers/actual      pad footprints from the encoder readings
-    readings/<name>            monitored readings as time series (timeline sim_time)
-    proof/explanation          the explanation as a graph (+ proof/explanation_text)
-    proof/tuning               the qualitative tuning proof (+ proof/tuning_text)
-    quality/<parameter>        each parameter's quality function as it changes
-    metrics/success, metrics/success_rate   the learning curve (timeline trial)
-    log                        one text line per trial event
+Timelines:
 
-Timelines: ``trial`` (sequence), ``step`` (operator index) and ``sim_time``.
+* ``trial`` (sequence): the trial index.  Every per-trial entity is logged at its trial.
+* ``sim_time`` (duration): controller time of the recorded operator traces, counted on
+  across the run (trial k starts where trial k-1's traces ended), so a run's readings form
+  one line instead of restarting at 0 s each trial.
+* ``step`` (sequence): every executed operator of the run, counted from 0.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 import rerun as rr
-import rerun.blueprint as rrb
 
-__all__ = ["APP_ID", "default_blueprint", "TrialRecorder"]
+from grasper.viz import paths
+from grasper.viz.blueprint import default_blueprint
+
+__all__ = ["APP_ID", "TrialRecorder"]
 
 APP_ID = "grasper_trials"
-_GREEN, _RED, _BLUE, _ORANGE, _GREY = [40, 180, 60], [220, 50, 40], [40, 110, 230], [240, 150, 20], [150, 150, 150]
-
-
-def default_blueprint() -> rrb.Blueprint:
-    """Camera + fingers on the left, readings and curve in the middle, proofs on the right."""
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Vertical(
-                rrb.Spatial2DView(origin="/camera", name="Camera, contours, n-gons, fingers"),
-                rrb.Spatial2DView(origin="/quality", name="Quality functions"),
-            ),
-            rrb.Vertical(
-                rrb.TimeSeriesView(origin="/readings", name="Monitored readings"),
-                rrb.TimeSeriesView(origin="/metrics", name="Success"),
-                rrb.TextLogView(origin="/log", name="Trial log"),
-            ),
-            rrb.Tabs(
-                rrb.GraphView(origin="/proof/explanation", name="Explanation"),
-                rrb.GraphView(origin="/proof/tuning", name="Tuning proof"),
-                rrb.TextDocumentView(origin="/proof/explanation_text", name="Explanation (text)"),
-                rrb.TextDocumentView(origin="/proof/tuning_text", name="Tuning proof (text)"),
-            ),
-        ),
-        collapse_panels=True,
-    )
-
-
-def _closed(points: npt.ArrayLike) -> list[list[float]]:
-    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    return np.vstack([p, p[:1]]).tolist() if len(p) else []
+_GREEN, _RED, _BLUE = [40, 170, 60], [215, 30, 30], [40, 110, 230]
+_TUNING_LEVEL = 1.25  # y of the tuning markers in the success plot (above the 0/1 dots)
+_TRIAL_GAP_S = 0.5  # sim_time between two trials' traces (s)
+_PARAMETER_COLORS = ([235, 140, 20], [150, 60, 190], [0, 150, 170], [120, 90, 40], [200, 60, 140])
+# Entities a trial without a plan (refused, or an error) must not show from an earlier trial.
+PER_TRIAL = (paths.CAMERA, paths.READINGS_MM, paths.READINGS_FORCE, paths.EXPLANATION_GRAPH,
+             paths.TUNING_GRAPH, paths.QUALITY)
 
 
 class TrialRecorder:
-    """Writes one `.rrd` file for a run of trials (an explicit stream, no global state)."""
+    """Writes one ``.rrd`` file for a run of trials.
 
-    def __init__(self, path: str | os.PathLike[str], *, recording_id: str | None = None) -> None:
+    Args:
+        path: the ``.rrd`` file to write.
+        recording_id: rerun's recording id (random if None).
+        parameters: the theory's plan parameters (``name``, ``kind``, ``unit``;
+            :meth:`grasper.kb.KnowledgeBase.parameters`): one quality view each.
+    """
+
+    def __init__(self, path: str | os.PathLike[str], *, recording_id: str | None = None,
+                 parameters: Sequence[Any] = ()) -> None:
         self.path = os.fspath(path)
         os.makedirs(os.path.dirname(self.path) or ".", exist_ok=True)
         self.rec = rr.RecordingStream(APP_ID, recording_id=recording_id)
-        self.rec.save(self.path, default_blueprint=default_blueprint())
-        self.rec.log("metrics/success_rate", rr.SeriesLines(colors=[_BLUE], names="rolling success"), static=True)
-        self.rec.log("metrics/success", rr.SeriesPoints(colors=[_GREEN], names="trial success"), static=True)
+        self.rec.save(self.path, default_blueprint=default_blueprint(parameters))
+        self.sim_time_s = 0.0  # where the next trial's traces start on sim_time
+        self.step = 0  # the run's next operator on the step timeline
+        self.readings_duration_s = 6.0  # the readings plots' time axis (grows, never shrinks)
+        self.quality_range: dict[str, tuple[float, float]] = {}  # per parameter, grows
+        self.planned_trials: set[int] = set()  # trials whose plan, readings and proofs were logged
+        self.parameter_names = [p.name for p in parameters]
+        self._log_styles()
+
+    def _log_styles(self) -> None:
+        log = self.rec.log
+        log(paths.SUCCESS_RATE, rr.SeriesLines(colors=[_BLUE], names="rolling success rate", widths=2),
+            static=True)
+        log(paths.SUCCESS, rr.SeriesPoints(colors=[_GREEN], names="success", markers="Circle",
+                                           marker_sizes=4), static=True)
+        log(paths.FAILURE, rr.SeriesPoints(colors=[_RED], names="failure", markers="Circle",
+                                           marker_sizes=4), static=True)
 
     # -- time --------------------------------------------------------------------------
     def set_trial(self, trial: int) -> None:
-        self.rec.set_time("trial", sequence=trial)
+        """Log at this trial (and at its start on sim_time and step)."""
+        self.rec.set_time("trial", sequence=int(trial))
+        self.rec.set_time("sim_time", duration=self.sim_time_s)
+        self.rec.set_time("step", sequence=self.step)
 
-    def set_sim_time(self, seconds: float, step: int | None = None) -> None:
-        self.rec.set_time("sim_time", duration=float(seconds))
-        if step is not None:
-            self.rec.set_time("step", sequence=step)
+    # -- logging -----------------------------------------------------------------------
+    def log(self, path: str, *entity: Any) -> None:
+        self.rec.log(path, *entity)
 
-    # -- perception --------------------------------------------------------------------
-    def log_scene(self, image: npt.NDArray[Any], to_px: Any, contours_mm: Sequence[npt.ArrayLike],
-                  ngons_mm: Sequence[npt.ArrayLike], labels: Sequence[str]) -> None:
-        """Image plus contours and n-gons; `to_px` maps (N,2) table mm to (N,2) pixels."""
-        self.rec.log("camera/image", rr.Image(image))
-        self.rec.log("camera/contours", rr.LineStrips2D(
-            [_closed(to_px(np.asarray(c))) for c in contours_mm], colors=[_GREY], radii=0.4))
-        self.rec.log("camera/ngons", rr.LineStrips2D(
-            [_closed(to_px(np.asarray(v))) for v in ngons_mm], colors=[_BLUE], radii=0.8,
-            labels=list(labels), show_labels=True))
+    def log_all(self, prefix: str, entities: Mapping[str, Any]) -> None:
+        """Log ``{name: archetype}`` under ``prefix``."""
+        for name, entity in entities.items():
+            self.rec.log(f"{prefix}/{name}", entity)
 
-    def log_face_pairs(self, faces_px: Sequence[npt.ArrayLike], chosen: Sequence[int]) -> None:
-        """The target's faces (each a (2,2) segment in pixels): every pair of them is a
-        candidate grasping pair; the faces of the chosen pair are highlighted."""
-        strips = [np.asarray(f, dtype=np.float64).reshape(2, 2).tolist() for f in faces_px]
-        colors = [_ORANGE if i in chosen else [200, 200, 120] for i in range(len(strips))]
-        radii = [1.2 if i in chosen else 0.5 for i in range(len(strips))]
-        self.rec.log("camera/face_pairs", rr.LineStrips2D(strips, colors=colors, radii=radii))
-
-    def log_fingers(self, which: str, pads_px: Sequence[npt.ArrayLike]) -> None:
-        """Pad footprints (each a (4,2) polygon in pixels); `which` is planned or actual."""
-        color = _GREEN if which == "planned" else _RED
-        self.rec.log(f"camera/fingers/{which}", rr.LineStrips2D(
-            [_closed(p) for p in pads_px], colors=[color], radii=1.0))
-
-    # -- execution ---------------------------------------------------------------------
-    def log_reading(self, name: str, t_s: float, value: float) -> None:
-        self.set_sim_time(t_s)
-        self.rec.log(f"readings/{name}", rr.Scalars(float(value)))
-
-    def log_series(self, name: str, times_s: Sequence[float], values: Sequence[float]) -> None:
-        """A whole trace at once (columnar; cheap for hundreds of samples)."""
-        if not len(times_s):
+    def log_run_series(self, trial: int, name: str, times_s: npt.ArrayLike, values: npt.ArrayLike,
+                       steps: npt.ArrayLike) -> None:
+        """A trace on the run's sim_time (times within the trial, s), columnar."""
+        t = np.asarray(times_s, dtype=np.float64)
+        if not len(t):
             return
         self.rec.send_columns(
-            f"readings/{name}",
-            indexes=[rr.TimeColumn("sim_time", duration=np.asarray(times_s, dtype=np.float64))],
+            f"{paths.READINGS_RUN}/{name}",
+            indexes=[rr.TimeColumn("trial", sequence=np.full(len(t), int(trial), dtype=np.int64)),
+                     rr.TimeColumn("sim_time", duration=self.sim_time_s + t),
+                     rr.TimeColumn("step", sequence=np.asarray(steps, dtype=np.int64))],
             columns=rr.Scalars.columns(scalars=np.asarray(values, dtype=np.float64)),
         )
 
-    # -- reasoning ---------------------------------------------------------------------
-    def log_graph(self, which: str, node_ids: Sequence[str], labels: Sequence[str],
-                  edges: Sequence[tuple[str, str]], text: str) -> None:
-        """A proof (`which` = explanation | tuning) as a graph and as text."""
-        self.rec.log(f"proof/{which}", rr.GraphNodes(list(node_ids), labels=list(labels)),
-                     rr.GraphEdges([tuple(e) for e in edges], graph_type="directed"))
-        self.rec.log(f"proof/{which}_text", rr.TextDocument(f"```\n{text}\n```",
-                                                             media_type=rr.MediaType.MARKDOWN))
+    def end_trial_time(self, duration_s: float, operators: int) -> None:
+        """Move sim_time and step on past a trial's traces and operators."""
+        self.sim_time_s += float(duration_s) + _TRIAL_GAP_S
+        self.step += int(operators)
 
-    def log_quality(self, parameter: str, xs: Sequence[float], qs: Sequence[float]) -> None:
-        """A parameter's quality function, x = parameter value, y = quality (scaled for view)."""
-        if not len(xs):
-            return
-        pts = np.column_stack([np.asarray(xs, float), -40.0 * np.asarray(qs, float)])
-        self.rec.log(f"quality/{parameter}", rr.LineStrips2D([pts.tolist()], colors=[_ORANGE],
-                                                             labels=[parameter], show_labels=True))
+    def parameter_color(self, parameter: str) -> list[int]:
+        """A colour per parameter (the theory's order, then first seen), for tuning markers."""
+        if parameter not in self.parameter_names:
+            self.parameter_names.append(parameter)
+        return _PARAMETER_COLORS[self.parameter_names.index(parameter) % len(_PARAMETER_COLORS)]
+
+    def log_tunings(self, trial: int, tuned: Sequence[Mapping[str, str]]) -> None:
+        """A marker in the success plot for each tuning of this trial: the parameter's colour,
+        pointing up for an increase and down for a decrease, named in the legend."""
+        self.set_trial(trial)
+        for t in tuned:
+            path = paths.tuning_marker(t["parameter"], t["direction"])
+            up = t["direction"] == "increase"
+            self.rec.log(path, rr.SeriesPoints(colors=[self.parameter_color(t["parameter"])],
+                                               markers="Up" if up else "Down", marker_sizes=7,
+                                               names=f"tuned {t['parameter']}: {t['direction']}"),
+                         static=True)
+            self.rec.log(path, rr.Scalars(_TUNING_LEVEL))
+            self.rec.log(paths.LOG, rr.TextLog(f"trial {trial}: tuned {t['parameter']} ({t['direction']})",
+                                               level=rr.TextLogLevel.INFO))
 
     def log_outcome(self, trial: int, success: bool, rolling_rate: float, text: str) -> None:
+        """The trial's point on the learning curve and its log line; a trial that had no plan
+        (refused, or an error) clears what an earlier trial showed."""
         self.set_trial(trial)
-        self.rec.log("metrics/success", rr.Scalars(1.0 if success else 0.0))
-        self.rec.log("metrics/success_rate", rr.Scalars(float(rolling_rate)))
-        self.rec.log("log", rr.TextLog(text, level=rr.TextLogLevel.INFO if success else rr.TextLogLevel.WARN))
+        self.rec.log(paths.SUCCESS if success else paths.FAILURE, rr.Scalars(1.0 if success else 0.0))
+        self.rec.log(paths.SUCCESS_RATE, rr.Scalars(float(rolling_rate)))
+        self.rec.log(paths.LOG, rr.TextLog(text, level=rr.TextLogLevel.INFO if success else rr.TextLogLevel.WARN))
+        if trial not in self.planned_trials:
+            for path in PER_TRIAL:
+                self.rec.log(path, rr.Clear(recursive=True))
+            doc = rr.TextDocument(f"### Trial {trial}: no plan recorded\n\n{text}",
+                                  media_type=rr.MediaType.MARKDOWN)
+            self.rec.log(paths.EXPLANATION_TEXT, doc)
+            self.rec.log(paths.TUNING_TEXT, rr.TextDocument(f"### Trial {trial}: no tuning this trial",
+                                                            media_type=rr.MediaType.MARKDOWN))
 
     def close(self) -> None:
         self.rec.disconnect()

@@ -1,98 +1,144 @@
-"""What one trial puts into the rerun recording (entity paths: grasper.viz.recording)."""
+"""What one trial puts into the rerun recording (entity paths: :mod:`grasper.viz.paths`).
+
+Everything is logged at the trial's index on the ``trial`` timeline: the camera layers
+(:mod:`grasper.viz.camera_view`), the readings over the trial (:mod:`grasper.viz.readings`),
+the proofs as text and as readable graphs (:mod:`grasper.viz.proof_view`), one quality
+function per parameter the theory declares (:mod:`grasper.viz.quality_view`) and a marker
+per tuning in the success plot.  A trial without a tuning says so in both tuning tabs.
+"""
 
 from __future__ import annotations
 
 import logging
-import math
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
+import rerun as rr
 
 from grasper.errors import GrasperError
 from grasper.records import TrialRecord
+from grasper.viz import paths
+from grasper.viz.blueprint import QUALITY_SIZE, READINGS_SIZE
+from grasper.viz.camera_view import camera_layers, pad_footprints_mm
+from grasper.viz.proof_view import node_tags, readable_graph, round_numbers
+from grasper.viz.quality_view import quality_plot
+from grasper.viz.readings import SIGNALS, readings_plot, trial_readings
 from grasper.viz.recording import TrialRecorder
-from grasper.workcell import PAD_THICKNESS_MM, PAD_WIDTH_MM
 
-__all__ = ["pad_footprints_mm", "log_trial", "TUNABLE_PARAMETERS"]
+__all__ = ["log_trial", "pad_footprints_mm", "explanation_document", "tuning_document"]
 
 logger = logging.getLogger(__name__)
 
-TUNABLE_PARAMETERS = ("opening_width", "grasp_faces")  # quality functions drawn per trial
+_MD = rr.MediaType.MARKDOWN
+NO_TUNING = "no tuning this trial"
 
 
-def pad_footprints_mm(x_mm: float, y_mm: float, angle_deg: float, opening_mm: float) -> list[npt.NDArray[np.float64]]:
-    """The two pad footprints (each (4,2) mm, table frame) of a grasp pose.
-
-    `angle_deg` is the closing axis; the pads' inner faces are `opening_mm` apart.
-
-    >>> [p.round(1).tolist() for p in pad_footprints_mm(0, 0, 0, 10)][0]
-    [[5.0, -10.0], [13.0, -10.0], [13.0, 10.0], [5.0, 10.0]]
-    """
-    a = math.radians(angle_deg)
-    u = np.array([math.cos(a), math.sin(a)])  # closing axis
-    v = np.array([-u[1], u[0]])  # along the grasped face
-    c = np.array([x_mm, y_mm], dtype=np.float64)
-    pads = []
-    for side in (1.0, -1.0):
-        inner = c + side * u * opening_mm / 2.0
-        outer = inner + side * u * PAD_THICKNESS_MM
-        w = v * PAD_WIDTH_MM / 2.0
-        pads.append(np.array([inner - w, outer - w, outer + w, inner + w]))
-    return pads
-
-
-def _faces(vertices: Sequence[Sequence[float]]) -> list[npt.NDArray[np.float64]]:
-    p = np.asarray(vertices, dtype=np.float64)
-    return [np.array([p[i], p[(i + 1) % len(p)]]) for i in range(len(p))]
-
-
-def log_trial(rec: TrialRecorder, record: TrialRecord, *, image: npt.NDArray[Any], calibration: Any,
+def log_trial(rec: TrialRecorder, record: TrialRecord, *, image: Any, calibration: Any,
               objects: Sequence[Any], plan: Any, execution: Any, refinement: Any, kb: Any) -> None:
-    """Log a finished trial: scene, plan, readings, proofs and quality functions."""
+    """Log a finished trial that had a plan: scene, readings, proofs, quality functions."""
     rec.set_trial(record.index)
-    to_px = calibration.table_to_pixel
-    rec.log_scene(image, to_px, [o.contour_mm for o in objects], [o.vertices_mm for o in objects],
-                  [o.name for o in objects])
-    target = next(o for o in objects if o.name == plan.target)
-    faces = _faces(target.vertices_mm)
-    chosen = [int(f[1:]) - 1 for f in str(plan.params.get("face_pair", "")).split("-") if f[1:].isdigit()]
-    rec.log_face_pairs([to_px(f) for f in faces], chosen)
-    p = plan.params
-    if {"grasp_x_mm", "grasp_y_mm", "grasp_angle_deg", "opening_width_mm"} <= set(p):
-        planned = pad_footprints_mm(p["grasp_x_mm"], p["grasp_y_mm"], p["grasp_angle_deg"], p["opening_width_mm"])
-        rec.log_fingers("planned", [to_px(q) for q in planned])
-    actual = [s for s in execution.steps if s.pose is not None]
-    if actual:
-        s = actual[-1]
-        pads = pad_footprints_mm(s.pose.x_mm, s.pose.y_mm, s.pose.angle_deg, s.trace.final_opening_mm)
-        rec.log_fingers("actual", [to_px(q) for q in pads])
-    _log_traces(rec, execution)
+    rec.planned_trials.add(record.index)
+    rec.log(paths.IMAGE, rr.Image(image))
+    layers = camera_layers(calibration.table_to_pixel, objects, plan, execution,
+                           image_height_px=int(getattr(image, "shape", (0,))[0]))
+    for path, entity in layers.items():
+        rec.log(path, entity)
+    _log_readings(rec, record.index, plan, execution)
+    _log_proofs(rec, record, plan, execution, refinement, kb)
+    _log_quality(rec, kb)
+    rec.log_tunings(record.index, record.tuned)
+
+
+def _log_readings(rec: TrialRecorder, trial: int, plan: Any, execution: Any) -> None:
+    monitors = [op.monitor for op in plan.operators]
+    readings = trial_readings(execution, monitors)
+    rec.readings_duration_s = max(rec.readings_duration_s, readings.duration_s)
+    for unit, prefix in (("mm", paths.READINGS_MM), ("force", paths.READINGS_FORCE)):
+        rec.log_all(prefix, readings_plot(readings, unit, duration_s=rec.readings_duration_s,
+                                          width=READINGS_SIZE[0], height=READINGS_SIZE[1]))
+    steps = np.concatenate([np.full(len(getattr(s.trace, "samples", ()) or ()), rec.step + i)
+                            for i, s in enumerate(execution.steps)] or [np.zeros(0)])
+    for key, (t, v) in readings.signals.items():
+        rec.log_run_series(trial, SIGNALS[key][3], t, v, steps)
+    rec.end_trial_time(readings.duration_s, len(execution.steps))
+
+
+def explanation_document(record: TrialRecord, plan: Any, text: str, violation: Any) -> str:
+    """The explanation tab: what was planned and violated, then the proof (rounded)."""
+    how = "a stored generalized plan" if plan.from_stored_plan else "a full proof"
+    lines = [f"### Trial {record.index}: explanation of grasp_object for `{plan.target}`",
+             f"From {how}: {plan.proof_nodes} proof nodes, depth {plan.proof_depth}.  "
+             f"Outcome: {record.outcome or ('success' if record.success else 'failure')}."]
+    if violation is not None:
+        lines.append(f"Violated at step {violation.step} (`{violation.operator}`): "
+                     f"`{violation.expectation}`, justified by `{round_numbers(violation.justification)}`.")
+    lines += ["Numbers rounded (exact values in the JSON results).", "", "```",
+              round_numbers(text).rstrip(), "```"]
+    return "\n".join(lines)
+
+
+def tuning_document(record: TrialRecord, refinement: Any) -> str:
+    """The tuning tab: the tuning proof of this trial, or why there is none."""
+    v = record.violation
+    if refinement is None:
+        why = ("No expectation was violated." if v is None
+               else f"`{v.expectation}` was violated, but not refined (learning is off).")
+        return f"### Trial {record.index}: {NO_TUNING}\n\n{why}"
+    if not refinement.tuned:
+        head = f"### Trial {record.index}: {NO_TUNING}\n\n`{v.expectation if v else ''}` was violated "
+        head += "but is unexplained: no test under its justification was within its error bound."
+    else:
+        tuned = ", ".join(f"{p} {d}" for p, d in refinement.tuned)
+        head = f"### Trial {record.index}: tuning proof\n\nTuned: **{tuned}**."
+        if refinement.preferences:
+            head += "  Posted: " + "; ".join(f"`{round_numbers(p)}`" for p in refinement.preferences) + "."
+    notes = "".join(f"\n\nNote: {round_numbers(n)}" for n in refinement.notes)
+    return f"{head}{notes}\n\n```\n{round_numbers(refinement.tuning_proof_text).rstrip()}\n```"
+
+
+def _log_graph(rec: TrialRecorder, path: str, graph: Any) -> None:
+    rec.log(path, rr.GraphNodes(list(graph.node_ids), labels=list(graph.labels),
+                                positions=[list(p) for p in graph.positions], colors=list(graph.colors)),
+            rr.GraphEdges([list(e) for e in graph.edges], graph_type="directed"))
+
+
+def _log_proofs(rec: TrialRecorder, record: TrialRecord, plan: Any, execution: Any,
+                refinement: Any, kb: Any) -> None:
     text, graph = kb.explanation(plan)
-    rec.log_graph("explanation", graph.node_ids, graph.labels, graph.edges, text)
-    if refinement is not None:
+    violation = execution.violation
+    tuned = {p for p, _ in refinement.tuned} if refinement is not None else set()
+    just = violation.justification if violation is not None else None
+    expl = readable_graph(graph.node_ids, graph.labels, graph.edges, tags=node_tags(text, graph.labels),
+                          start=lambda label, tag: label == just,
+                          targets=lambda label, tag: any(tag.startswith(f"[parameter {p},") for p in tuned))
+    _log_graph(rec, paths.EXPLANATION_GRAPH, expl)
+    rec.log(paths.EXPLANATION_TEXT, rr.TextDocument(explanation_document(record, plan, text, violation),
+                                                    media_type=_MD))
+    rec.log(paths.TUNING_TEXT, rr.TextDocument(tuning_document(record, refinement), media_type=_MD))
+    if refinement is not None and refinement.tuned:
         g = refinement.tuning_proof_graph
-        rec.log_graph("tuning", g.node_ids, g.labels, g.edges, refinement.tuning_proof_text)
-    for param in TUNABLE_PARAMETERS:
+        tg = readable_graph(g.node_ids, g.labels, g.edges,
+                            targets=lambda label, tag: label.startswith("pp(")
+                            and any(f",{p})" in label for p in tuned))
+        _log_graph(rec, paths.TUNING_GRAPH, tg)
+    else:
+        rec.log(paths.TUNING_GRAPH, rr.GraphNodes(["none"], labels=[NO_TUNING], colors=[[150, 160, 175]]),
+                rr.GraphEdges([], graph_type="directed"))
+
+
+def _log_quality(rec: TrialRecorder, kb: Any) -> None:
+    """One plot per parameter the theory declares (none is named here)."""
+    prefs = kb.preferences()
+    for p in kb.parameters():
         try:
-            q = kb.quality_function(param)
-        except GrasperError as err:  # a parameter without a quality function in this context
-            logger.debug("no quality function for %s: %s", param, err)
+            q = kb.quality_function(p.name)
+        except GrasperError as err:  # no plan gave this parameter a context yet
+            logger.debug("no quality function for %s: %s", p.name, err)
+            rec.log(paths.quality(p.name), rr.Clear(recursive=True))
             continue
-        rec.log_quality(param, q.x, q.quality)
-
-
-def _log_traces(rec: TrialRecorder, execution: Any) -> None:
-    """The monitored readings of each operator on one continuous sim_time axis."""
-    offset = 0.0
-    for step in execution.steps:
-        samples = getattr(step.trace, "samples", ())
-        if not samples:
-            continue
-        t = np.array([s.t_s for s in samples]) + offset
-        rec.log_series("zed_height_mm", t, [s.height_mm for s in samples])
-        rec.log_series("zed_force", t, [s.force for s in samples])
-        rec.log_series("opening_mm", t, [s.opening_mm for s in samples])
-        rec.log_series("grip_force", t, [s.grip_force for s in samples])
-        offset = float(t[-1]) + 0.01
+        lo, hi = rec.quality_range.get(p.name, (-0.5, 1.5))
+        lo, hi = min(lo, min(q.quality, default=0.0) - 0.5), max(hi, max(q.quality, default=0.0) + 0.5)
+        rec.quality_range[p.name] = (lo, hi)
+        rec.log_all(paths.quality(p.name), quality_plot(p, q, prefs, y_range=(lo, hi),
+                                                        width=QUALITY_SIZE[0], height=QUALITY_SIZE[1]))

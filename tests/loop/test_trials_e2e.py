@@ -80,9 +80,10 @@ def test_the_rerun_recording_holds_the_trial_views(run) -> None:  # type: ignore
 
     paths = {c.entity_path for c in RrdReader(str(cfg.rerun_path)).stream()}
     for expected in ("/camera/image", "/camera/contours", "/camera/ngons", "/camera/face_pairs",
-                     "/camera/fingers/planned", "/camera/fingers/actual",
-                     "/readings/zed_force", "/proof/explanation", "/proof/explanation_text",
-                     "/metrics/success_rate", "/log", "/quality/opening_width"):
+                     "/camera/fingers/planned_approach", "/camera/fingers/actual_grip",
+                     "/readings/run/zed_force", "/readings/force/signals/force", "/proof/explanation",
+                     "/proof/explanation_text", "/metrics/success_rate", "/log",
+                     "/quality/opening_width/curve"):
         assert expected in paths, f"{expected} missing from the recording"
     assert "/proof/tuning" in paths  # the run had a violation (see the first test)
     rerun = shutil.which("rerun") or str(Path(__file__).resolve().parents[2] / ".venv" / "bin" / "rerun")
