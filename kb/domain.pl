@@ -21,6 +21,9 @@
 :- dynamic
     face_pair_memo_/10,     % Generation, O, F1, F2, Angle, Overlap, Sep, X, Y, A
     face_pairs_done_/2,     % Generation, O
+    span_memo_/8,           % Generation, O, X, Y, A, Band, Left, Right
+    distance_memo_/7,       % Generation, O, X, Y, A, Band, Radius
+    memo_generation_/1,     % Generation of the span and distance memos
     error_bound_cache_/2.   % Unit, Bound (grasper.perception.error_bounds)
 
 /** <module> The grasping domain theory
@@ -316,20 +319,46 @@ test_definition(_, _) :- fail.
 %!  min_span_for_object(+O, +X, +Y, +A, +Band, -Left, -Right) is det.
 %
 %   Extent (mm) of O on each side of the grasp point along the closing axis
-%   at angle A, within the pad band of width Band.
+%   at angle A, within the pad band of width Band (computed once per scene
+%   and arguments).
 
 min_span_for_object(O, X, Y, A, B, L, R) :-
-    object_polygon(O, Vs),
-    py_call('grasper.geometry':min_span(Vs, X, Y, A, B), L-R).
+    scene_generation(N),
+    (   span_memo_(N, O, X, Y, A, B, L0, R0)
+    ->  true
+    ;   object_polygon(O, Vs),
+        py_call('grasper.geometry':min_span(Vs, X, Y, A, B), L0-R0),
+        remember_(N, span_memo_(N, O, X, Y, A, B, L0, R0))
+    ),
+    L = L0, R = R0.
 
 %!  distance_to_closest_object(+O, +X, +Y, +A, +Band, -Radius) is det.
 %
 %   Distance (mm) along the closing axis from the grasp point to the nearest
-%   other object in the pad band (1.0e6 if none).
+%   other object in the pad band (1.0e6 if none; computed once per scene
+%   and arguments).
 
 distance_to_closest_object(O, X, Y, A, B, Radius) :-
-    other_polygons(O, Ps),
-    py_call('grasper.geometry':closest_distance(Ps, X, Y, A, B), Radius).
+    scene_generation(N),
+    (   distance_memo_(N, O, X, Y, A, B, R0)
+    ->  true
+    ;   other_polygons(O, Ps),
+        py_call('grasper.geometry':closest_distance(Ps, X, Y, A, B), R0),
+        remember_(N, distance_memo_(N, O, X, Y, A, B, R0))
+    ),
+    Radius = R0.
+
+% The span and distance memos hold one scene generation: the first result
+% of a new one clears them.
+remember_(N, Fact) :-
+    (   memo_generation_(N)
+    ->  true
+    ;   retractall(span_memo_(_, _, _, _, _, _, _, _)),
+        retractall(distance_memo_(_, _, _, _, _, _, _)),
+        retractall(memo_generation_(_)),
+        assertz(memo_generation_(N))
+    ),
+    assertz(Fact).
 
 %!  face_pair(+O, ?F1, ?F2, -Angle) is nondet.
 %!  face_overlap(+O, +F1, +F2, -Overlap) is semidet.
@@ -343,15 +372,27 @@ distance_to_closest_object(O, X, Y, A, B, Radius) :-
 %   grasp point midway between them and the closing-axis angle.
 
 face_pair(O, F1, F2, Ang) :- pair_(O, F1, F2, Ang, _, _, _, _, _).
-face_overlap(O, F1, F2, Ov) :- pair_(O, F1, F2, _, Ov, _, _, _, _), !.
-face_separation(O, F1, F2, Sep) :- pair_(O, F1, F2, _, _, Sep, _, _, _), !.
+face_overlap(O, F1, F2, Ov) :-
+    scene_generation(N),
+    (   face_pair_memo_(N, O, F1, F2, _, Ov0, _, _, _, _) -> Ov = Ov0
+    ;   pair_(O, F1, F2, _, Ov, _, _, _, _)
+    ), !.
+face_separation(O, F1, F2, Sep) :-
+    scene_generation(N),
+    (   face_pair_memo_(N, O, F1, F2, _, _, Sep0, _, _, _) -> Sep = Sep0
+    ;   pair_(O, F1, F2, _, _, Sep, _, _, _)
+    ), !.
 grasp_point(O, F1, F2, X, Y) :- pair_(O, F1, F2, _, _, _, X, Y, _), !.
 grasp_angle(O, F1, F2, A) :- pair_(O, F1, F2, _, _, _, _, _, A), !.
 
 pair_(O, F1, F2, Ang, Ov, Sep, X, Y, A) :-
     scene_generation(N),
-    face_pairs_computed_(N, O),
-    face_pair_memo_(N, O, F1, F2, Ang, Ov, Sep, X, Y, A).
+    (   face_pair_memo_(N, O, F1, F2, Ang, Ov, Sep, X, Y, A)
+    *-> true
+    ;   \+ face_pairs_done_(N, O),
+        face_pairs_computed_(N, O),
+        face_pair_memo_(N, O, F1, F2, Ang, Ov, Sep, X, Y, A)
+    ).
 
 face_pairs_computed_(N, O) :-
     face_pairs_done_(N, O), !.
