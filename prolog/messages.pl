@@ -7,5 +7,7 @@
 prolog:message(grasper(text(S))) --> [ '~s'-[S] ].
 prolog:message(grasper(no_tuning(Step))) -->
     [ 'No tunable parameter supports the expectation of step ~w'-[Step] ].
+prolog:message(grasper(stale_plan(Id))) -->
+    [ 'Stored plan ~w no longer follows the theory: dropped'-[Id] ].
 prolog:message(error(existence_error(grasp, Target), _)) -->
     [ 'No grasp exists for ~w in the current scene'-[Target] ].

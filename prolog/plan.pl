@@ -1,7 +1,9 @@
 :- module(grasper_plan,
           [ % Planning
             plan_goal/4,                % +Theory, +Goal, -PlanId, -FromStored
+            plan_goal/5,                % +Theory, +Goal, +Options, -PlanId, -FromStored
             plan_record/6,              % ?PlanId, ?Theory, ?Goal, ?Proof, ?GenProof, ?FromStored
+            latest_plan/1,              % -PlanId
             plan_operators/2,           % +PlanId, -Operators
             plan_parameter_values/2,    % +PlanId, -ParamValues
             % Monitors
@@ -9,39 +11,45 @@
             refine_step/6,              % +PlanId, +Step, +Readings, +TrialId, -Refinement, -Notes
             % Stored generalized plans
             stored_plan/5,              % ?Theory, ?Id, ?General, ?Conditions, ?GenProof
-            store_plan/4,               % +Theory, +General, +Conditions, +GenProof
+            store_plan/5,               % +Theory, +General, +Conditions, +GenProof, -Id
             tuning_record/4,            % ?Theory, ?Id, ?TrialId, ?Tuning
             plans_reset/1,              % +Theory
             plans_snapshot/2,           % +Theory, -Clauses
             plans_restore/2             % +Theory, +Clauses
           ]).
 :- use_module(library(error), [must_be/2, domain_error/2, existence_error/2]).
+:- use_module(library(option), [option/3]).
 :- use_module(library(apply), [maplist/3, maplist/4, foldl/4]).
 :- use_module(library(lists), [member/2, nth0/3, append/3]).
-:- use_module(grasper_prolog(ebg),
-              [ebg/5, prove_condition/3, proof_goal/2, proof_children/2]).
+:- use_module(grasper_prolog(ebg), [ebg/5, proof_goal/2, proof_children/2]).
+:- use_module(grasper_prolog(gplan),
+              [gplan_compile/5, gplan_apply/3, gplan_reset/1]).
 :- use_module(grasper_prolog(tune), [tune/5, unexplained_summary/2]).
 :- use_module(grasper_prolog(params),
               [post_preference/7, eval_expr/5, preference_intervals/3]).
 :- use_module(grasper_prolog(qcalc), [test_goal/1]).
 
 :- dynamic
-    plan_/6,            % PlanId, Theory, Goal, Proof, GenProof, FromStored
+    plan_/6,            % PlanId, Theory, Goal, Proof, StoredId, FromStored
+    plan_summary_/2,    % PlanId, view(Operators, ParamValues)
     stored_/5,          % Theory, Id, General, Conditions, GenProof
-    tuning_/4,          % Theory, TuningId, TrialId, Tuning
-    plan_counter_/1.    % N
+    tuning_/4.          % Theory, TuningId, TrialId, Tuning
 
 /** <module> Monitored plans: planning, stored plans, checking, refining
 
-plan_goal/4 first tries the stored generalized plans (each `General :-
-Conditions` learned by EBG, with its general proof) and only then a full EBG
-proof, whose generalization it stores.  Applying a stored plan proves its
-conditions in order (parameter conditions call the parameter rules current
-*now*, so re-tuning never invalidates a stored plan) and rebuilds the
-specific proof from the stored general proof.
+plan_goal/4 first calls the stored generalized plans of the goal, compiled
+into one clause (grasper_gplan: the operational conditions of each learned
+`General :- Conditions`, in proof order, sharing the steps before their
+explanations differ), and only if no stored plan covers the scene does it
+explain the goal in full with EBG, storing the generalization (and
+recompiling).  The compiled clause visits exactly what the full explanation
+would, so it chooses the same grasp with the same specific proof, and when
+it finds none the goal has no proof: the scene is refused without a full
+search.  Parameter conditions call the parameter rules current *now*, so
+re-tuning never invalidates a stored plan.
 
-The operator sequence is the `operator(Name, Args, Monitor)` leaves of the
-proof in order; Monitor is `none` or `monitor(Record, Expectation,
+The operator sequence is the `operator(Name, Args, Monitor)` conditions of
+the plan in order; Monitor is `none` or `monitor(Record, Expectation,
 Termination, Justification)`, the paper's Figure 7.  Readings are
 `Name-Value` pairs with Name one of `force(zed)`, `position(zed)`,
 `opening`, `opening_change`; expectations are comparisons of a reading
@@ -53,74 +61,135 @@ tuning proof over the monitor's justification (grasper_tune) and posts, for
 each (parameter, direction), a preference at the failure point
 (grasper_params), recording its origin `origin(trial(TrialId),
 expectation(Text), tuning(TuningId))`.
+
+Bookkeeping is constant per plan: plan ids come from a counter and the
+record `max_plans_` back is dropped by its id when a plan is added.
 */
 
-plan_counter_(0).
 max_plans_(200).            % plan records kept in memory
 
 %!  plan_goal(+Theory, +Goal, -PlanId, -FromStored:boolean) is semidet.
 %
-%   Plan Goal: a stored plan if one applies, else a full EBG proof (whose
-%   generalization is then stored).  Fails if Goal has no proof.
+%   Plan Goal: by the stored plans if one applies, else by a full EBG
+%   proof (whose generalization is then stored).  Fails if Goal has no
+%   proof (decided by the stored plans alone when they cover the theory's
+%   alternatives for the scene, see grasper_gplan).
 
 plan_goal(T, Goal, PlanId, FromStored) :-
-    (   apply_stored_(T, Goal, Proof, GenProof)
+    plan_goal(T, Goal, [], PlanId, FromStored).
+
+%!  plan_goal(+Theory, +Goal, +Options, -PlanId, -FromStored:boolean) is semidet.
+%
+%   plan_goal/4 with Options:
+%
+%   @arg stored(Bool)  `false`: explain Goal in full even if a stored plan
+%        applies (its generalization is stored as usual); default `true`.
+
+plan_goal(T, Goal, Options, PlanId, FromStored) :-
+    option(stored(UseStored), Options, true),
+    must_be(boolean, UseStored),
+    (   UseStored == true -> gplan_apply(T, Goal, Outcome) ; Outcome = none ),
+    (   Outcome = plan(SId, View, Proof)
     ->  FromStored = true
     ;   ebg(T, Goal, Proof, GenProof, Conds)
     ->  FromStored = false,
-        generalized_goal_(GenProof, General),
-        store_plan(T, General, Conds, GenProof)
-    ;   fail
+        proof_goal(GenProof, General),
+        store_plan(T, General, Conds, GenProof, SId),
+        proof_view_(Proof, View)
     ),
-    new_plan_id_(PlanId),
-    assertz(plan_(PlanId, T, Goal, Proof, GenProof, FromStored)),
-    prune_plans_.
-
-generalized_goal_(GP, G) :- proof_goal(GP, G).
-
-new_plan_id_(Id) :-
-    retract(plan_counter_(N0)), N is N0 + 1, assertz(plan_counter_(N)),
-    format(atom(Id), 'plan_~d', [N]).
-
-prune_plans_ :-
+    flag(grasper_plan_id, N, N + 1),
+    N1 is N + 1,
+    format(atom(PlanId), 'plan_~d', [N1]),
+    assertz(plan_(PlanId, T, Goal, Proof, SId, FromStored)),
+    assertz(plan_summary_(PlanId, View)),
     max_plans_(Max),
-    aggregate_all(count, plan_(_, _, _, _, _, _), N),
-    (   N > Max, once(retract(plan_(_, _, _, _, _, _))) -> true ; true ).
+    Old is N1 - Max,
+    (   Old > 0, format(atom(OldId), 'plan_~d', [Old]),
+        retract(plan_(OldId, _, _, _, _, _))
+    ->  retractall(plan_summary_(OldId, _))
+    ;   true
+    ).
+
+% The view of a plan: its operators and parameter goals, the conditions
+% of kind operator(N, A, M) and param(Name, Goal) in order (made once per
+% stored plan when it is compiled, filled in by the plan's bindings).
+conditions_view_(Conds, view(Ops, PVs)) :-
+    view_(Conds, Ops, PVs).
+
+view_([], [], []).
+view_([C|Cs], Os, Ps) :-
+    (   C = operator(N, A, M) -> Os = [op(N, A, M)|Os1], Ps = Ps1
+    ;   C = param(P, G) -> Os = Os1, Ps = [P-G|Ps1]
+    ;   Os = Os1, Ps = Ps1
+    ),
+    view_(Cs, Os1, Ps1).
+
+% The same view of a full explanation's specific proof (its conditions
+% are the leaves and parameter nodes outside parameter nodes).
+proof_view_(Proof, View) :-
+    phrase(proof_conditions_(Proof), Conds),
+    conditions_view_(Conds, View).
+
+proof_conditions_(node(_, _, Ps)) --> !, proof_conditions_list_(Ps).
+proof_conditions_(pnode(Name, _, _, G, _)) --> !, [param(Name, G)].
+proof_conditions_(all(G, _)) --> !, [G].
+proof_conditions_(leaf(G)) --> [G].
+
+proof_conditions_list_([]) --> [].
+proof_conditions_list_([P|Ps]) --> proof_conditions_(P), proof_conditions_list_(Ps).
 
 %!  plan_record(?PlanId, ?Theory, ?Goal, ?Proof, ?GenProof, ?FromStored) is nondet.
 %
-%   A plan made by plan_goal/4.
+%   A plan made by plan_goal/4 (one of the latest 200): its specific proof
+%   and the general proof of the stored plan it follows (a fresh copy).
 
-plan_record(Id, T, G, P, GP, S) :- plan_(Id, T, G, P, GP, S).
+plan_record(Id, T, G, P, GP, S) :-
+    plan_(Id, T, G, P, SId, S),
+    stored_(T, SId, _, _, GP0),
+    copy_term(GP0, GP).
 
-apply_stored_(T, Goal, Proof, GenProof) :-
-    stored_(T, _, General, Conds, GP),
-    copy_term(General-Conds-GP, Goal-Conds1-GP1),
-    maplist(prove_condition(T), Conds1, LeafProofs),
-    rebuild_(GP1, Proof, LeafProofs, []), !,
-    copy_term(General-GP, _-GenProof).
-
-rebuild_(node(Id, G, Cs), node(Id, G, Ps), L0, L) :- !,
-    foldl(rebuild_fold_, Cs, Ps, L0, L).
-rebuild_(_, P, [P|L], L).
-
-rebuild_fold_(C, P, L0, L) :- rebuild_(C, P, L0, L).
-
-%!  store_plan(+Theory, +General, +Conditions, +GenProof) is det.
+%!  latest_plan(-PlanId) is nondet.
 %
-%   Keep a generalized plan unless a variant of it is stored already.
+%   The plans made by plan_goal/4 that are still kept, newest first.
 
-store_plan(T, General, Conds, GP) :-
-    (   stored_(T, _, G2, C2, _), G2-C2 =@= General-Conds
-    ->  true
-    ;   aggregate_all(count, stored_(T, _, _, _, _), N), N1 is N + 1,
-        format(atom(Id), 'gplan_~d', [N1]),
-        assertz(stored_(T, Id, General, Conds, GP))
+latest_plan(Id) :-
+    flag(grasper_plan_id, N, N),
+    max_plans_(Max),
+    Span is min(N, Max) - 1,
+    between(0, Span, K), I is N - K,
+    format(atom(Id), 'plan_~d', [I]),
+    plan_(Id, _, _, _, _, _).
+
+%!  store_plan(+Theory, +General, +Conditions, +GenProof, -Id) is det.
+%
+%   Keep a generalized plan unless a variant of it is stored already (Id
+%   is then that plan's), and recompile the stored plans of its goal.
+
+store_plan(T, General, Conds, GP, Id) :-
+    (   stored_(T, Id0, G2, C2, _), G2-C2 =@= General-Conds
+    ->  Id = Id0
+    ;   aggregate_all(count, stored_(T, _, _, _, _), N),
+        between(N, inf, K), K1 is K + 1,
+        format(atom(Id), 'gplan_~d', [K1]),
+        \+ stored_(T, Id, _, _, _), !,
+        assertz(stored_(T, Id, General, Conds, GP)),
+        compile_stored_(T, General)
     ).
+
+% Compile the stored plans of Goal's predicate; a plan whose general proof
+% no longer follows the theory is dropped (with a warning).
+compile_stored_(T, Goal) :-
+    functor(Goal, N, A), functor(G, N, A),
+    findall(Id-GP, stored_(T, Id, G, _, GP), Plans),
+    gplan_compile(T, G, Plans, grasper_plan:conditions_view_, Rejected),
+    forall(member(Id, Rejected),
+           ( retract(stored_(T, Id, _, _, _)),
+             print_message(warning, grasper(stale_plan(Id))) )).
 
 %!  stored_plan(?Theory, ?Id, ?General, ?Conditions, ?GenProof) is nondet.
 %
-%   A stored generalized plan.
+%   A stored generalized plan: `General :- Conditions` applies where its
+%   operational conditions hold.
 
 stored_plan(T, Id, G, C, GP) :- stored_(T, Id, G, C, GP).
 
@@ -131,11 +200,15 @@ stored_plan(T, Id, G, C, GP) :- stored_(T, Id, G, C, GP).
 %   @error existence_error(plan, PlanId) for an unknown plan.
 
 plan_operators(Id, Ops) :-
-    plan_known_(Id, _, _, Proof, _),
-    operator_leaves_(Proof, Ops).
+    plan_view_(Id, view(Ops, _)).
+
+plan_view_(Id, View) :-
+    (   plan_summary_(Id, View0) -> View = View0
+    ;   existence_error(plan, Id)
+    ).
 
 plan_known_(Id, T, G, P, GP) :-
-    (   plan_(Id, T, G, P, GP, _) -> true ; existence_error(plan, Id) ).
+    (   plan_record(Id, T, G, P, GP, _) -> true ; existence_error(plan, Id) ).
 
 operator_leaves_(Proof, Ops) :-
     phrase(ops_(Proof), Ops).
@@ -147,11 +220,12 @@ ops_list_([C|Cs]) --> ops_(C), ops_list_(Cs).
 
 %!  plan_parameter_values(+PlanId, -Values:list) is det.
 %
-%   `Param-Goal` for every parameter goal of the plan (specific).
+%   `Param-Goal` for every parameter condition of the plan (specific).
+%
+%   @error existence_error(plan, PlanId) for an unknown plan.
 
 plan_parameter_values(Id, Values) :-
-    plan_known_(Id, _, _, Proof, _),
-    findall(P-G, sub_pnode_(Proof, pnode(P, _, _, G, _)), Values).
+    plan_view_(Id, view(_, Values)).
 
 sub_pnode_(P, P) :- P = pnode(_, _, _, _, _).
 sub_pnode_(P, S) :- proof_children(P, Cs), member(C, Cs), sub_pnode_(C, S).
@@ -311,9 +385,10 @@ tuning_record(T, Id, Trial, Tuning) :- tuning_(T, Id, Trial, Tuning).
 %   Forget plans, stored generalized plans and tuning records of Theory.
 
 plans_reset(T) :-
-    retractall(plan_(_, T, _, _, _, _)),
+    forall(retract(plan_(Id, T, _, _, _, _)), retractall(plan_summary_(Id, _))),
     retractall(stored_(T, _, _, _, _)),
-    retractall(tuning_(T, _, _, _)).
+    retractall(tuning_(T, _, _, _)),
+    gplan_reset(T).
 
 %!  plans_snapshot(+Theory, -Clauses:list) is det.
 %
@@ -330,9 +405,14 @@ plans_snapshot(T, Clauses) :-
 %   Replace the stored plans and tuning records by those in Clauses.
 
 plans_restore(T, Clauses) :-
+    forall(retract(plan_(Id, T, _, _, _, _)), retractall(plan_summary_(Id, _))),
     retractall(stored_(T, _, _, _, _)),
     retractall(tuning_(T, _, _, _)),
+    gplan_reset(T),
     forall(member(learned_plan(Id, G, C, GP), Clauses),
            assertz(stored_(T, Id, G, C, GP))),
     forall(member(learned_tuning(Id, Tr, Tu), Clauses),
-           assertz(tuning_(T, Id, Tr, Tu))).
+           assertz(tuning_(T, Id, Tr, Tu))),
+    findall(N/A, ( stored_(T, _, G, _, _), functor(G, N, A) ), Fs0),
+    sort(Fs0, Fs),
+    forall(member(N/A, Fs), ( functor(G, N, A), compile_stored_(T, G) )).
