@@ -83,7 +83,7 @@ def test_frame_timeout_and_faults_on_the_in_process_line() -> None:
         inj = line.set_faults(FaultPlan(drop_at=frozenset({2}), delay_at=frozenset({6}), delay_s=0.2))
         drv.move({"zed": -300})
         assert [kind for _, kind in inj.injected] == ["drop", "delay"]
-        assert drv.traffic.resyncs >= 2
+        assert drv.traffic.resyncs + drv.traffic.handshake_retries >= 2  # both faults recovered from
         assert abs(drv.actual("zed") + 300) <= 1
 
 

@@ -16,7 +16,7 @@ Use as a context manager::
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -37,6 +37,9 @@ __all__ = ["RtxDriver", "DriverConfig"]
 
 logger = logging.getLogger(__name__)
 _command = lru_cache(maxsize=8192)(Command)  # checked once: a trial repeats a few hundred commands
+
+_ALARM = Status.ERROR_LIMIT | Status.RESET  # status bits that stop or fail an operation
+_DECISIVE = _ALARM | Status.TASK_IN_PROGRESS  # the bits a status reading decides on
 
 
 @dataclass(frozen=True, slots=True)
@@ -102,11 +105,35 @@ class RtxDriver:
         return (r.extra, r.value)  # (major, minor) per the UvA guess
 
     def general_status(self, ip: int) -> int:
-        return int(self.send(ip, Op.GENERAL_STATUS).value)
+        """The general status byte of IP `ip`, confirmed (:meth:`confirmed`)."""
+        return self.confirmed(lambda: int(self.send(ip, Op.GENERAL_STATUS).value))
 
     def motor_status(self, motor: str) -> int:
+        """The status byte of `motor`, confirmed (:meth:`confirmed`)."""
         m = MOTORS[motor]
-        return int(self.send(m.ip, Op.MOTOR_STATUS, m.ctl).value)
+        return self.confirmed(lambda: int(self.send(m.ip, Op.MOTOR_STATUS, m.ctl).value))
+
+    @staticmethod
+    def confirmed(read: Callable[[], int]) -> int:
+        """A status byte read once, or again where a flipped bit would decide something.
+
+        Status replies carry no checksum (rtx-protocol.md), so line noise in one reads as
+        a stall or as a finished move, and the KB would learn from it.  A status that
+        would end or fail an operation (ERROR_LIMIT or RESET set, or no task in
+        progress) is read a second time; if the two differ in those bits a third read
+        decides each bit by majority.
+        """
+        first = read()
+        if first & Status.TASK_IN_PROGRESS and not first & _ALARM:
+            return first  # still moving, nothing wrong: nothing is decided on it
+        second = read()
+        if not (first ^ second) & _DECISIVE:
+            return first
+        third = read()
+        majority = (first & second) | (first & third) | (second & third)
+        logger.info("status %#04x not confirmed by %#04x: a third read %#04x gives %#04x",
+                    first, second, third, majority)
+        return majority
 
     def stop(self, mode: str = "dead") -> None:
         """DEAD_STOP / RAMP_STOP / FREE_STOP to both IPs (emergency stop if the link fails)."""

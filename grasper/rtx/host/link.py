@@ -83,13 +83,14 @@ class LinkConfig:
     reply_timeout_s: float = 0.1
     write_timeout_s: float = 1.0
     max_resyncs: int = 2
+    handshake_retries: int = 3  # a handshake that fails is drained and tried again this often
     toggle_mode: bool = False
     resync_quiet_s: float = 0.02
     resync_drain_max_s: float = 0.5
     clock: Literal["auto", "commands", "wall"] = "auto"
 
     def __post_init__(self) -> None:
-        if self.spacing_s < 0 or self.reply_timeout_s <= 0 or self.max_resyncs < 0:
+        if self.spacing_s < 0 or self.reply_timeout_s <= 0 or self.max_resyncs < 0 or self.handshake_retries < 0:
             raise ValueError(f"invalid link timing: {self}")
         if self.clock not in ("auto", "commands", "wall"):
             raise ValueError(f"clock must be auto, commands or wall, got {self.clock!r}")
@@ -105,6 +106,7 @@ class Traffic:
     timeouts: int = 0
     bad_replies: int = 0
     resyncs: int = 0
+    handshake_retries: int = 0
     restarts: int = 0
 
 
@@ -247,7 +249,24 @@ class RtxLink:
 
     # -- public ---------------------------------------------------------------------------------
     def handshake(self) -> tuple[int, int]:
-        """UvA link initialisation: identify both IPs (GO to restarted ones), set toggling."""
+        """UvA link initialisation: identify both IPs (GO to restarted ones), set toggling.
+
+        A step that fails (no reply, a bad one) is not the end: the input is drained and
+        the whole handshake, which starts from whichever IP is selected, is tried again,
+        up to ``handshake_retries`` times.
+        """
+        for attempt in range(self.config.handshake_retries + 1):
+            try:
+                return self._handshake_once()
+            except (SerialTimeoutError, ProtocolError) as err:
+                if attempt == self.config.handshake_retries:
+                    raise
+                logger.warning("RTX handshake failed (attempt %d): %s; trying again", attempt + 1, err)
+                self.traffic.handshake_retries += 1
+                self._drain()
+        raise AssertionError("unreachable")
+
+    def _handshake_once(self) -> tuple[int, int]:
         self._toggle = [False, False]
         self.selected = None
         first = self._identify_current()
@@ -291,6 +310,12 @@ class RtxLink:
     def resync(self) -> None:
         """Wait, drain whatever is still arriving, forget the selection (re-identified next)."""
         self.traffic.resyncs += 1
+        self._drain()
+        self.selected = None
+        self.handshake()
+
+    def _drain(self) -> None:
+        """Wait a frame, then read and drop whatever is still arriving (bounded)."""
         time.sleep(max(self.config.spacing_s, FRAME_S))
         t_end = time.monotonic() + self.config.resync_drain_max_s
         while time.monotonic() < t_end:
@@ -303,8 +328,6 @@ class RtxLink:
             time.sleep(self.config.resync_quiet_s)
             if not self.port.in_waiting:
                 break
-        self.selected = None
-        self.handshake()
 
     def emergency_stop(self, mode: str = "dead") -> None:
         """Stop both IPs without trusting the link: stop, stop, TOGGLE_ONCE, stop, stop.
