@@ -15,7 +15,7 @@ import logging
 import os
 import weakref
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -93,15 +93,55 @@ class Operator:
 
 @dataclass(frozen=True, slots=True)
 class Plan:
-    """A monitored grasp plan and the explanation behind it."""
+    """A monitored grasp plan and the explanation behind it.
+
+    Planning returns as soon as the plan is chosen; ``operators`` (with their monitors'
+    texts), ``proof_nodes`` and ``proof_depth`` are fetched from the knowledge base the
+    first time they are read, and kept.  The knowledge base keeps the latest 200 plans.
+    """
 
     plan_id: str
     target: str
     params: dict[str, Any]
-    operators: tuple[Operator, ...]
     from_stored_plan: bool
-    proof_nodes: int
-    proof_depth: int
+    _details: _PlanDetails = field(repr=False, compare=False)
+
+    @property
+    def operators(self) -> tuple[Operator, ...]:
+        """The plan's steps in execution order, each with its monitor (if any)."""
+        return self._details.operators(self.plan_id)
+
+    @property
+    def proof_nodes(self) -> int:
+        """Nodes of the plan's specific proof."""
+        return self._details.size(self.plan_id)[0]
+
+    @property
+    def proof_depth(self) -> int:
+        """Depth of the plan's specific proof (a single leaf has depth 1)."""
+        return self._details.size(self.plan_id)[1]
+
+
+class _PlanDetails:
+    """What a Plan fetches from Prolog on first use (operators, proof size), kept."""
+
+    __slots__ = ("_operators", "_size")
+
+    def __init__(self) -> None:
+        self._operators: tuple[Operator, ...] | None = None
+        self._size: tuple[int, int] | None = None
+
+    def operators(self, plan_id: str) -> tuple[Operator, ...]:
+        if self._operators is None:
+            ops = _call("grasper_bridge:kb_plan_operators(Id, Ops)", {"Id": plan_id})["Ops"]
+            self._operators = tuple(_operator(o) for o in ops)
+        return self._operators
+
+    def size(self, plan_id: str) -> tuple[int, int]:
+        if self._size is None:
+            d = _call("grasper_bridge:kb_plan_size(Id, S)", {"Id": plan_id})["S"]
+            self._size = (int(d["nodes"]), int(d["depth"]))
+        return self._size
 
 
 @dataclass(frozen=True, slots=True)
@@ -306,15 +346,13 @@ class KnowledgeBase:
         Raises:
             PlanningError: no grasp exists in the current scene.
         """
-        d = _call("grasper_bridge:kb_plan(Target, Plan)", {"Target": target})["Plan"]
+        d = _call("grasper_bridge:kb_plan_chosen(Target, Plan)", {"Target": target})["Plan"]
         return Plan(
             plan_id=d["plan_id"],
             target=d["target"],
             params=dict(d["params"]),
-            operators=tuple(_operator(o) for o in d["operators"]),
             from_stored_plan=bool(d["from_stored_plan"]),
-            proof_nodes=int(d["proof_nodes"]),
-            proof_depth=int(d["proof_depth"]),
+            _details=_PlanDetails(),
         )
 
     def explanation(self, plan: Plan) -> tuple[str, ProofGraph]:

@@ -2,6 +2,9 @@
           [ kb_open/4,                  % +KbDir, +DomainFile, +Fresh, -Info
             kb_assert_scene/3,          % +Objects, +Target, +Gripper
             kb_plan/2,                  % +Target, -Plan
+            kb_plan_chosen/2,           % +Target, -Plan
+            kb_plan_operators/2,        % +PlanId, -Operators
+            kb_plan_size/2,             % +PlanId, -Size
             kb_explanation/2,           % +PlanId, -View
             kb_check/4,                 % +PlanId, +Step, +Readings, -Verdict
             kb_refine/5,                % +PlanId, +Step, +Readings, +TrialId, -Refinement
@@ -87,29 +90,64 @@ object_term_(X, _) :- type_error(object_spec, X).
 
 %!  kb_plan(+Target:atom, -Plan:dict) is det.
 %
-%   Plan Target in the current scene (stored plan first, else full proof).
+%   Plan Target in the current scene (stored plan first, else full proof):
+%   kb_plan_chosen/2's dict with `operators` (kb_plan_operators/2),
+%   `proof_nodes` and `proof_depth` (kb_plan_size/2).
 %
 %   @error existence_error(grasp, Target) if there is no plan.
 
 kb_plan(Target, Plan) :-
+    kb_plan_chosen(Target, P0),
+    kb_plan_operators(P0.plan_id, Ops),
+    kb_plan_size(P0.plan_id, Size),
+    Plan = P0.put(_{operators: Ops, proof_nodes: Size.nodes,
+                    proof_depth: Size.depth}).
+
+%!  kb_plan_chosen(+Target:atom, -Plan:dict) is det.
+%
+%   Plan Target in the current scene and say only what was chosen:
+%   `plan_id`, `target`, `from_stored_plan` and `params`.  This is what the
+%   planning path needs; the operators with their monitor texts and the
+%   proof size are asked for when they are used.
+%
+%   @error existence_error(grasp, Target) if there is no plan.
+
+kb_plan_chosen(Target, py{plan_id: Id, target: Target,
+                          from_stored_plan: @(Stored), params: Params}) :-
     must_be(atom, Target),
     theory_(T),
     (   gripper(G) -> true ; existence_error(gripper, scene) ),
     (   plan_goal(T, grasp_object(G, Target), Id, Stored)
-    ->  plan_dict_(Id, Target, Stored, Plan)
+    ->  plan_parameter_values(Id, PVs),
+        params_dict_(PVs, Params)
     ;   existence_error(grasp, Target)
     ).
 
-plan_dict_(Id, Target, Stored, py{plan_id: Id, target: Target,
-                                  from_stored_plan: @(Stored),
-                                  params: Params, operators: Ops,
-                                  proof_nodes: N, proof_depth: D}) :-
-    plan_record(Id, _, _, Proof, _, _),
-    proof_size(Proof, N, D),
+%!  kb_plan_operators(+PlanId, -Operators:list) is det.
+%
+%   The operators of plan PlanId as dicts `name`, `args` and `monitor`
+%   (`none` or `step`, `record`, `expectation`, `termination`,
+%   `justification`, the texts for people).
+%
+%   @error existence_error(plan, PlanId) if there is no such plan.
+
+kb_plan_operators(Id, Ops) :-
+    must_be(atom, Id),
     plan_operators(Id, Ops0),
-    foldl_index_(Ops0, 0, Ops),
-    plan_parameter_values(Id, PVs),
-    params_dict_(PVs, Params).
+    foldl_index_(Ops0, 0, Ops).
+
+%!  kb_plan_size(+PlanId, -Size:dict) is det.
+%
+%   `nodes` and `depth` of plan PlanId's specific proof.
+%
+%   @error existence_error(plan, PlanId) if there is no such plan.
+
+kb_plan_size(Id, py{nodes: N, depth: D}) :-
+    must_be(atom, Id),
+    (   plan_record(Id, _, _, Proof, _, _) -> true
+    ;   existence_error(plan, Id)
+    ),
+    proof_size(Proof, N, D).
 
 %!  kb_explanation(+PlanId, -View:dict) is det.
 %
@@ -274,9 +312,7 @@ parameter_unit_(T, P, U) :-
     ).
 
 latest_context_(P, Ctx) :-
-    findall(Id, plan_record(Id, _, _, _, _, _), Ids),
-    reverse(Ids, Rev),
-    member(Id, Rev),
+    latest_plan(Id),
     plan_parameter_values(Id, PVs),
     memberchk(P-Ctx, PVs), !.
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -167,3 +168,28 @@ def test_repository_kb_is_never_written(kb: KnowledgeBase, tmp_path: Path) -> No
     assert ref.learned_file.parent == tmp_path and ref.learned_file.is_file()  # it did write
     assert sorted(p.name for p in REPO_KB.iterdir()) == names  # nothing added or removed
     assert _files(REPO_KB) == before                            # nothing rewritten
+
+
+def test_a_stored_plan_gives_what_the_full_explanation_gave(kb: KnowledgeBase) -> None:
+    full = kb.plan("o1")
+    kb.assert_scene([ellipse("o1", 330.0, 0.0)], "o1", 10.0)
+    stored = kb.plan("o1")
+    assert (full.from_stored_plan, stored.from_stored_plan) == (False, True)
+    assert stored.params == full.params
+    assert stored.operators == full.operators
+    assert (stored.proof_nodes, stored.proof_depth) == (full.proof_nodes, full.proof_depth)
+    (text_f, graph_f), (text_s, graph_s) = kb.explanation(full), kb.explanation(stored)
+    assert graph_s.edges == graph_f.edges
+    # the same proof, up to the names of its variables (labels are cut at 100 characters)
+    assert [_until_a_variable(s) for s in graph_s.labels] == [_until_a_variable(s) for s in graph_f.labels]
+    assert [_until_a_variable(s) for s in text_s.splitlines()] == [_until_a_variable(s) for s in text_f.splitlines()]
+
+
+def _until_a_variable(label: str) -> str:
+    return re.split(r"\b_[A-Z]?\d+\b", label)[0]
+
+
+def test_plan_details_are_fetched_once_and_kept(kb: KnowledgeBase) -> None:
+    plan = kb.plan("o1")
+    assert plan.operators is plan.operators
+    assert plan.proof_nodes == plan.proof_nodes > 0
