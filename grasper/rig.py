@@ -22,7 +22,7 @@ held).  :meth:`Rig.to_rest` brings the arm there after every trial, whatever hap
 1. rise to the safe height if below it (never lower: a lifted piece is dropped from
    where it is),
 2. open fully (release whatever is held),
-3. park out of the camera's view (zed to the top first),
+3. park out of the camera's view (``RtxArm.park``, just above the safe height),
 4. close the gripper fully.
 
 So nothing a trial does after a violation (the back-off, the recovery from an error)

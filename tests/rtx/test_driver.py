@@ -16,8 +16,10 @@ from grasper.rtx.protocol import Status
 from grasper.workcell import (
     LINK1_MM,
     PIECE_THICKNESS_MM,
+    SAFE_HEIGHT_MM,
     WORKSPACE_CENTER_MM,
     WORKSPACE_HALF_SIZE_MM,
+    ZED_TOP_TIP_HEIGHT_MM,
 )
 
 from .conftest import PIECE_CENTRE_MM
@@ -68,7 +70,8 @@ def test_park_is_out_of_the_camera_view(homed: tuple[RtxEmulator, KinematicArm, 
         for (x0, y0), (x1, y1) in (((0.0, 0.0), elbow), (elbow, (wrist.x_mm, wrist.y_mm))):
             x, y = x0 + t * (x1 - x0), y0 + t * (y1 - y0)
             assert max(abs(x - cx), abs(y - cy)) > WORKSPACE_HALF_SIZE_MM, (x, y)
-    assert abs(b.position("zed")) < 0.3 and PARK_JOINTS.zed_mm == 0.0
+    assert abs(b.position("zed") - PARK_JOINTS.zed_mm) < 0.3
+    assert ZED_TOP_TIP_HEIGHT_MM + PARK_JOINTS.zed_mm > SAFE_HEIGHT_MM  # above the travel height
     assert not math.isnan(e)
 
 

@@ -42,7 +42,7 @@ def _trials(tmp: Path, line: str) -> tuple[list[dict[str, Any]], bytes, bytes]:
 def test_a_seeded_trial_puts_the_same_bytes_on_the_in_process_line_and_the_pty(tmp_path: Path) -> None:
     direct, rx_direct, tx_direct = _trials(tmp_path, "in-process")
     pty, rx_pty, tx_pty = _trials(tmp_path, "pty")
-    assert len(rx_direct) > 10_000 and len(tx_direct) > 10_000  # homing and two whole trials
+    assert len(rx_direct) > 7_000 and len(tx_direct) > 7_000  # homing (~3700 commands) and two trials
     assert rx_direct == rx_pty  # every byte the host wrote, in order
     assert tx_direct == tx_pty  # every byte the controller answered, in order
     assert direct == pty

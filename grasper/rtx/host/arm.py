@@ -39,7 +39,7 @@ from grasper.rtx.host.kinematics import (
 from grasper.rtx.host.trace import Sample, Trace
 from grasper.rtx.joints import MOTORS, gripper_counts, gripper_mm
 from grasper.rtx.protocol import Param, Status
-from grasper.workcell import GRIPPER_MAX_OPENING_MM, ZED_TOP_TIP_HEIGHT_MM
+from grasper.workcell import GRIPPER_MAX_OPENING_MM, SAFE_HEIGHT_MM, ZED_TOP_TIP_HEIGHT_MM
 
 __all__ = ["RtxArm", "ArmConfig", "PARK_JOINTS"]
 
@@ -50,7 +50,11 @@ NO_MOTION_POLLS = 6  # polls without height change (short of the target) = stall
 NO_MOTION_MM = 0.2
 HEIGHT_TOLERANCE_MM = 1.0  # target reached
 CLOSED_TOLERANCE_MM = 1.0  # closing ended this near fully closed = nothing gripped
-PARK_JOINTS = JointAngles(0.0, 80.0, 30.0, 0.0)  # wrist near (-43, 488) mm: out of view
+PARK_HEIGHT_MM = SAFE_HEIGHT_MM + 20.0  # tip height at rest, mm: just above the travel height
+# Parked out of the camera's view (wrist near (-43, 488) mm, the links clear of the view
+# too), and low: nothing but the workspace's pieces lies on the table, so the arm need not
+# rise to the top of its travel to get there (280 mm less zed travel each way per trial).
+PARK_JOINTS = JointAngles(PARK_HEIGHT_MM - ZED_TOP_TIP_HEIGHT_MM, 80.0, 30.0, 0.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,7 +64,8 @@ class ArmConfig:
     travel_speed: dict[str, float] | None = None  # motor -> counts/s top speed for moves
     descent_mm_s: float = 30.0
     lift_mm_s: float = 60.0
-    gripper_mm_s: float = 45.0
+    gripper_mm_s: float = 45.0  # closing (the squeeze)
+    open_mm_s: float = 67.0  # opening, in free air: 2/3 of the gripper's top speed
     travel_max_force: int = 60
     open_max_force: int = 50
     grip_error_limit: int = 2000  # so a squeezed gripper keeps squeezing
@@ -69,7 +74,8 @@ class ArmConfig:
     max_polls: int = 5000
 
 
-TRAVEL_COUNTS_PER_S = {"zed": 400.0, "shoulder": 600.0, "elbow": 600.0, "yaw": 600.0}
+# free-space moves: 2/3 of the joints' top speeds (90, 90, 180 deg/s), the zed at 107 mm/s
+TRAVEL_COUNTS_PER_S = {"zed": 400.0, "shoulder": 1750.0, "elbow": 875.0, "yaw": 1170.0}
 SPEED_UNIT_COUNTS_PER_S = 10.0  # the emulator's SPEED scale (axis.SPEED_COUNTS_PER_S)
 
 
@@ -156,7 +162,7 @@ class RtxArm:
         self._opening_mm = gripper_mm(self.drv.targets["gripper"])
 
     def park(self) -> Trace:
-        """Zed to the top, then the arm out of the camera's view (PARK_JOINTS)."""
+        """The arm out of the camera's view (PARK_JOINTS), rising first if it is lower."""
         return self._to_joints("park", PARK_JOINTS)
 
     def _to_joints(self, op: str, j: JointAngles) -> Trace:
@@ -194,7 +200,7 @@ class RtxArm:
         c = self.config
         self._param("gripper", Param.MAX_FORCE, c.open_max_force)
         self._param("gripper", Param.ERROR_LIMIT, c.default_error_limit)
-        self._speed("gripper", c.gripper_mm_s * MOTORS["gripper"].counts_per_unit)
+        self._speed("gripper", c.open_mm_s * MOTORS["gripper"].counts_per_unit)
         self.drv.move({"gripper": gripper_counts(width_mm)})
         self._open_width_mm = width_mm
         return self._trace("open_to", [], False, "target", before, t0)
