@@ -34,7 +34,7 @@ class NoisyPort:
 
     def __init__(self, port: SerialPort, seed: int) -> None:
         self.port, self.rng, self.rate = port, random.Random(seed), 0.0
-        self.flips = 0
+        self.flips = self.statuses = 0
         self._status_byte_next = False
 
     @property
@@ -57,6 +57,7 @@ class NoisyPort:
                 data, self.flips = bytes(flipped), self.flips + 1
         elif size == 1 and data and data[0] >> 4 == 0x1:  # the first byte of a status reply
             self._status_byte_next = True
+            self.statuses += 1
         return data
 
 
@@ -74,14 +75,15 @@ def noisy_arm() -> Iterator[tuple[RtxArm, NoisyPort]]:
 def test_free_air_descents_through_status_noise_are_never_stalls(noisy_arm: tuple[RtxArm, NoisyPort]) -> None:
     arm, port = noisy_arm
     arm.move_to(*FREE_AIR_MM, 40.0, 0.0)
-    flips0 = port.flips
+    flips0, statuses0 = port.flips, port.statuses
     stalls = []
     for _ in range(30):
         trace = arm.descend(1.0, max_force=60)
         if trace.stalled:
             stalls.append(trace.reason)
         arm.lift(40.0)
-    assert port.flips - flips0 >= 30, "the noise was not injected"
+    statuses, flips = port.statuses - statuses0, port.flips - flips0
+    assert statuses >= 200 and flips >= 0.03 * statuses, (statuses, flips)  # the noise was injected
     assert stalls == []
 
 
