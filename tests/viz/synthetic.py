@@ -21,7 +21,6 @@ from grasper.kb import (
     Monitor,
     Operator,
     Parameter,
-    Plan,
     Preference,
     ProofGraph,
     QualityFunction,
@@ -56,7 +55,7 @@ TUNING_GRAPH = ProofGraph(("n0", "n1", "n2"), ("ps_up(le('Q1','Q2')) <= root",
                           (("n0", "n1"), ("n1", "n2")))
 
 
-def plan() -> Plan:
+def plan() -> SimpleNamespace:
     mon = Monitor
     ops = (Operator("move_to", {"x_mm": X, "y_mm": Y, "z_mm": 40.0, "angle_deg": A}, None),
            Operator("open_to", {"width_mm": OPEN_MM}, None),
@@ -66,7 +65,9 @@ def plan() -> Plan:
                                      "stalled(gripper)", JUSTIFICATION)),
            Operator("lift", {"z_mm": 60.0}, mon(4, ("opening_change",), "opening_change =< 2.0",
                                                 "position(zed) >= 60.0", JUSTIFICATION)))
-    return Plan("p1", "o1", {"face_pair": "f1-f3"}, ops, False, 8, 3)
+    # what log_trial reads of a grasper.kb.Plan (whose details the KB fetches lazily)
+    return SimpleNamespace(plan_id="p1", target="o1", params={"face_pair": "f1-f3"}, operators=ops,
+                           from_stored_plan=False, proof_nodes=8, proof_depth=3)
 
 
 def _trace(op: str, n: int, dt: float, height: tuple[float, float], opening: tuple[float, float],
@@ -112,7 +113,7 @@ class StandInKB:
     def parameters(self) -> list[Parameter]:
         return list(PARAMETERS)
 
-    def explanation(self, plan: Plan) -> tuple[str, ProofGraph]:
+    def explanation(self, plan: object) -> tuple[str, ProofGraph]:
         return EXPLANATION_TEXT, EXPLANATION_GRAPH
 
     def preferences(self) -> list[Preference]:
