@@ -1,10 +1,13 @@
-"""RTX benchmark: commands per second over the pty, and the traffic of one full grasp.
+"""RTX benchmark: the two lines' round trips, the traffic of one grasp, reply latency.
 
 ``run_rtx_bench()`` starts the deterministic emulator on the kinematic stand-in (a 6 mm
 piece under the workspace centre, a 30 mm grip), connects with ``spacing_s=0``, homes,
-then measures (1) a burst of status commands and (2) one grasp sequence: move above the
-piece, open, descend (stalling on the piece), close (stalling on it), lift, hold 1 s,
-release, park.  Wall times depend on the machine; the command and byte counts do not.
+then measures (1) a burst of status commands over the pty and over the in-process line
+and (2) one grasp sequence: move above the piece, open, descend (stalling on the piece),
+close (stalling on it), lift, hold 1 s, release, park.  Then (3) the reply latency of
+``grasper emulator`` in its own process, idle and under load
+(:func:`grasper.rtx.latency.run_latency_bench`).  Wall times depend on the machine; the
+command and byte counts do not.
 """
 
 from __future__ import annotations
@@ -12,9 +15,11 @@ from __future__ import annotations
 import time
 from typing import Any
 
+from grasper.rtx.emulator.in_process import InProcessLine
 from grasper.rtx.emulator.pty_port import RtxEmulator
 from grasper.rtx.emulator.standin import KinematicArm
 from grasper.rtx.host.arm import RtxArm
+from grasper.rtx.latency import run_latency_bench
 from grasper.rtx.protocol import Op
 from grasper.workcell import (
     PIECE_THICKNESS_MM,
@@ -26,6 +31,7 @@ from grasper.workcell import (
 __all__ = ["run_rtx_bench"]
 
 BURST_COMMANDS = 2000
+LATENCY_COMMANDS = 1000  # per condition (idle, loaded, loaded with -vv): 8 s each at 8 ms spacing
 
 
 def _traffic(arm: RtxArm) -> tuple[int, int, int]:
@@ -33,8 +39,15 @@ def _traffic(arm: RtxArm) -> tuple[int, int, int]:
     return t.commands, t.bytes_out, t.bytes_in
 
 
-def run_rtx_bench(burst: int = BURST_COMMANDS) -> dict[str, Any]:
-    """Measure the driver + emulator over a real pty; returns a flat dict of figures."""
+def _burst_ms(arm: RtxArm, burst: int) -> float:
+    t0 = time.perf_counter()
+    for _ in range(burst):
+        arm.drv.send(1, Op.GENERAL_STATUS)
+    return 1000.0 * (time.perf_counter() - t0) / burst
+
+
+def run_rtx_bench(burst: int = BURST_COMMANDS, latency_commands: int = LATENCY_COMMANDS) -> dict[str, Any]:
+    """Measure the driver + emulator over both lines, and the reply latency; a dict of figures."""
     backend = KinematicArm(floor_zed_mm=PIECE_THICKNESS_MM - ZED_TOP_TIP_HEIGHT_MM)
     out: dict[str, Any] = {}
     with RtxEmulator(backend) as emu, RtxArm.open(emu.port, spacing_s=0.0, clock="commands") as arm:
@@ -43,12 +56,8 @@ def run_rtx_bench(burst: int = BURST_COMMANDS) -> dict[str, Any]:
         c1 = _traffic(arm)
         out["home_commands"] = c1[0] - c0[0]
         out["home_wall_s"] = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        for _ in range(burst):
-            arm.drv.send(1, Op.GENERAL_STATUS)
-        dt = time.perf_counter() - t0
-        out["commands_per_s"] = burst / dt
-        out["round_trip_ms"] = 1000.0 * dt / burst
+        out["round_trip_ms"] = _burst_ms(arm, burst)
+        out["commands_per_s"] = 1000.0 / out["round_trip_ms"]
         x, y = WORKSPACE_CENTER_MM
         t0, c0 = time.perf_counter(), _traffic(arm)
         arm.move_to(x, y, SAFE_HEIGHT_MM, 0.0)
@@ -74,6 +83,11 @@ def run_rtx_bench(burst: int = BURST_COMMANDS) -> dict[str, Any]:
             close_stalled=g.stalled,
             emulator_frames=emu.stats.frames,
         )
+    line = InProcessLine(KinematicArm())
+    with RtxArm.open(line, spacing_s=0.0, clock="commands") as arm:
+        out["in_process_round_trip_ms"] = _burst_ms(arm, burst)
+    if latency_commands:
+        out["latency"] = run_latency_bench(latency_commands)
     return out
 
 

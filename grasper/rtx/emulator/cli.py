@@ -13,6 +13,7 @@ import queue
 import signal
 import sys
 import time
+from pathlib import Path
 
 from grasper.rtx.emulator.arm_backend import ArmBackend
 from grasper.rtx.emulator.faults import FaultPlan
@@ -73,6 +74,9 @@ def _parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--corrupt", type=float, default=0.0, help="fault: fraction with a flipped bit")
     p.add_argument("--silent-after", type=int, default=None, help="fault: no replies after N frames")
     p.add_argument("--fault-seed", type=int, default=0)
+    p.add_argument("--timing-log", type=Path, default=None, metavar="FILE",
+                   help="at exit, write the time.monotonic() of every reply sent, one a line (for "
+                        "latency benchmarks: the clock is system-wide)")
     p.add_argument("-v", "--verbose", action="count", default=0, help="-v info, -vv every frame")
     args = p.parse_args(argv)
     if args.strict_timing and args.deterministic:
@@ -109,6 +113,7 @@ def main(argv: list[str] | None = None) -> int:
                       clock="deterministic" if args.deterministic else "realtime",
                       tick_s=args.tick_ms / 1000.0, faults=faults, strict_timing=args.strict_timing,
                       strict_tolerance_s=args.strict_tolerance_ms / 1000.0)
+    replies = emu.keep_reply_times() if args.timing_log is not None else None
     try:
         with emu:
             print(emu.port, flush=True)
@@ -117,6 +122,8 @@ def main(argv: list[str] | None = None) -> int:
                     time.sleep(1.0)
             except KeyboardInterrupt:
                 pass
+        if replies is not None:
+            args.timing_log.write_text("".join(f"{t:.6f}\n" for t in replies))
         s = emu.stats
         print(f"frames {s.frames}, bytes in {s.bytes_in}, out {s.bytes_out}, "
               f"controller time {s.sim_time_s:.2f} s, overruns {s.overruns}", file=sys.stderr)

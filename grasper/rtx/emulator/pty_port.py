@@ -76,6 +76,7 @@ class RtxEmulator:
         self._seq = 0
         self._last_due = 0.0
         self.lost_s = 0.0  # realtime: controller time dropped after the thread fell behind
+        self.reply_times: deque[float] | None = None  # monotonic time of each reply written, if kept
         self.port = ""
 
     # -- lifecycle ------------------------------------------------------------------------
@@ -117,6 +118,11 @@ class RtxEmulator:
     def frames(self) -> deque[tuple[int, bytes, bytes]]:
         """The last frames answered: (ip, frame in, reply out)."""
         return self.box.frames
+
+    def keep_reply_times(self, n: int = 100_000) -> deque[float]:
+        """Record the monotonic clock (system-wide) as each reply is written: the last `n`."""
+        self.reply_times = deque(maxlen=n)
+        return self.reply_times
 
     @contextmanager
     def paused(self) -> Iterator[ControllerBox]:
@@ -205,6 +211,8 @@ class RtxEmulator:
         except OSError as err:
             logger.warning("reply lost: %s", err)
             return
+        if self.reply_times is not None:
+            self.reply_times.append(time.monotonic())
         with self._lock:
             self.box.sent(data)
 

@@ -58,7 +58,6 @@ _REPLY_KIND = {  # the reply each data command must get (its checksum checked to
 _frame = lru_cache(maxsize=8192)(encode_command)  # a trial sends a few hundred distinct frames
 
 
-
 class AxisBusyError(ArmError):
     """The IP answered AXIS_BUSY (0x03) to a go: a selected axis is still moving."""
 

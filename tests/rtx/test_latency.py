@@ -1,0 +1,24 @@
+"""The latency benchmark's bookkeeping (the figures themselves belong to `grasper bench`)."""
+
+from __future__ import annotations
+
+import pytest
+
+from grasper.rtx.latency import latency_summary, run_latency_bench
+
+
+def test_latency_summary_counts_and_quantiles() -> None:
+    s = latency_summary([0.001 * k for k in range(1, 101)])  # 1 .. 100 ms
+    assert s["n"] == 100 and s["p50_ms"] == pytest.approx(51.0) and s["max_ms"] == pytest.approx(100.0)
+    assert s["p99_ms"] == pytest.approx(100.0) and s["over_5ms"] == 95 and s["over_10ms"] == 90
+    assert latency_summary([]) == {"n": 0}
+
+
+def test_the_bench_matches_every_reply_to_its_command() -> None:
+    out = run_latency_bench(commands=20, load=0, backend="standin")
+    for name in ("idle", "load0", "load0_vv"):
+        reply, trip = out[name]["reply"], out[name]["round_trip"]
+        assert reply["n"] == trip["n"] == 20
+        # each reply was written before the client had read it, so the order holds quantile-wise
+        assert 0.0 <= reply["p50_ms"] <= trip["p50_ms"] and reply["max_ms"] <= trip["max_ms"]
+    assert out["load0_vv"]["log_lines"] >= 20  # -vv logged every frame, to its file
