@@ -10,5 +10,6 @@
 * Both ends share only the facts of the arm: :mod:`grasper.rtx.protocol` (the bytes on the
   wire, pure), :mod:`grasper.rtx.joints` (which motor sits on which IP and controller,
   encoder scales, limits) and :mod:`grasper.rtx.errors`.  Neither end imports the other
-  (``tests/rtx/test_layout.py``); only :mod:`grasper.rtx.bench` uses both.
+  (``tests/rtx/test_layout.py``); only the benchmarks use both, :mod:`grasper.rtx.bench`
+  in this process and :mod:`grasper.rtx.latency` through ``grasper emulator``.
 """

@@ -80,6 +80,7 @@ RUNNER_MODULES = {
     "grasper.paths",            # up-front checks of a run's output paths and KB folder
     "grasper.rig",
     "grasper.rtx.bench",
+    "grasper.rtx.latency",      # starts `grasper emulator`, a client of it
     "grasper.stats",            # statistics of paired evaluations (bench, compare)
 }
 RUNNER_PACKAGES = (SIM, "grasper.baselines", "grasper.viz", "grasper.rtx.emulator")

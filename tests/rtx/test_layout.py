@@ -77,7 +77,7 @@ def test_the_shared_modules_belong_to_neither_end() -> None:
         deps = {d for d in _closure(module) if d.startswith("grasper.rtx")}
         assert deps <= SHARED, f"{module} imports {sorted(deps - SHARED)}"
     top = {_name(p) for p in RTX.glob("*.py")}
-    assert top == SHARED | {"grasper.rtx.bench"}  # a new top-level module is looked at
+    assert top == SHARED | {"grasper.rtx.bench", "grasper.rtx.latency"}  # a new one is looked at
 
 
 def test_the_check_sees_an_import_across_the_wall() -> None:
