@@ -442,7 +442,8 @@ def timing_summary(doc: dict[str, Any], row: str = LEARNING) -> dict[str, dict[s
     """Median and p95 of each per-trial timing (ms) of one row's trials, pooled over seeds."""
     out: dict[str, dict[str, float]] = {}
     trials = [t for r in doc["runs"] if r["row"] == row for t in r["trials"]]
-    for key in ("capture", "perception", "explanation", "planning", "execution", "tuning", "rest", "total"):
+    for key in ("capture", "perception", "explanation", "planning", "execution", "tuning", "rest", "total",
+                "physics"):
         xs = sorted(t["timings_ms"][key] for t in trials if key in t.get("timings_ms", {}))
         if xs:
             out[key] = {"median": xs[len(xs) // 2], "p95": xs[min(len(xs) - 1, math.ceil(0.95 * len(xs)) - 1)],

@@ -210,6 +210,7 @@ def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any
               recorder: TrialRecorder | None = None) -> TrialRecord:
     """Perceive -> explain -> execute (monitored) -> refine, scored; the arm then rests."""
     t_start = time.perf_counter()
+    physics0 = rig.physics_s()
     timings: dict[str, float] = {}
     rig.new_scene(index)
     piece, scene = rig.scene(index)
@@ -235,6 +236,8 @@ def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any
     rig.to_rest()
     timings["rest"] = _ms(t0)
     timings["total"] = _ms(t_start)
+    if physics0 is not None:  # the simulator's physics (MuJoCo stepping) within the trial
+        timings["physics"] = 1000.0 * (float(rig.physics_s() or 0.0) - physics0)
     record.timings_ms = timings
     if recorder is not None and kb is not None and plan is not None:
         log_trial(recorder, record, image=image, calibration=calibration, objects=seen.objects,

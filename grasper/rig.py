@@ -148,6 +148,10 @@ class Rig:
             return f"frame{index}", {}
         return self.world.target_name, {"pieces": list(self.world.piece_names)}
 
+    def physics_s(self) -> float | None:
+        """Wall time the simulator has spent on physics since the rig opened (None on a real arm)."""
+        return None if self.emulator is None else float(self.emulator.stats.physics_s)
+
     def score(self) -> Outcome | None:
         """The simulator's verdict on the trial (None on a real arm)."""
         if self.world is None:
