@@ -35,6 +35,7 @@ from grasper.compare import (
     run_compare,
     timing_summary,
 )
+from grasper.explain_bench import explanation_figures, format_figures
 from grasper.records import write_results
 
 __all__ = ["run_bench", "bench_configs"]
@@ -53,6 +54,10 @@ def _component_figures() -> dict[str, Any]:
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
         out["reasoning"] = json.loads(proc.stdout.strip().splitlines()[-1]) if proc.returncode == 0 else {
             "error": proc.stderr[-2000:]}
+    code = "import json; from grasper.planning_bench import run_planning_bench; print(json.dumps(run_planning_bench()))"
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=900)
+    out["planning"] = json.loads(proc.stdout.strip().splitlines()[-1]) if proc.returncode == 0 else {
+        "error": proc.stderr[-2000:]}
     return out
 
 
@@ -85,6 +90,7 @@ def run_bench(*, quick: bool = False, json_path: Path | None = None, seeds: tupl
             plot_curves(doc, json_path.with_name(f"{json_path.stem}-{name.replace(' ', '-')}.png"))
     report["timings_ms"] = {name: timing_summary(doc, LEARNING) for name, doc in report["paired"].items()}
     report["components"] = _component_figures()
+    report["explanation"] = explanation_figures(quick=quick)
     report["wall_s"] = time.perf_counter() - t0
     print("\n\n".join(["", "GRASPER bench", "=" * 100, *texts]))
     print(_format_rest(report))
@@ -105,5 +111,6 @@ def _format_rest(report: dict[str, Any]) -> str:
               f"  rtx: {json.dumps(c['rtx'], default=str)}",
               f"  perception: {json.dumps(c['perception'], default=str)}",
               f"  reasoning: {json.dumps(c['reasoning'], default=str)}",
+              *format_figures(report),
               f"bench wall time {report['wall_s']:.0f} s"]
     return "\n".join(lines)

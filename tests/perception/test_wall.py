@@ -59,6 +59,7 @@ PLANNER_MODULES = frozenset({
     "grasper.kb",
     "grasper.kb_guard",         # kb_io.pl: checks a learned file before it is read
     "grasper.kb_lock",          # kb.py: the KB folder's learner lock
+    "grasper.planning_bench",   # planning time vs n and object count (perception + kb)
     "grasper.records",
     "grasper.workcell",
     "grasper.rtx",
@@ -77,6 +78,7 @@ RUNNER_MODULES = {
     "grasper.compare",
     "grasper.experiment",
     "grasper.explain",
+    "grasper.explain_bench",    # GRASPER vs Monte-Carlo explanation time, planning drift
     "grasper.paths",            # up-front checks of a run's output paths and KB folder
     "grasper.rig",
     "grasper.rtx.bench",
