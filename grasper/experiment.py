@@ -358,6 +358,7 @@ def _run(cfg: RunConfig, kb: KnowledgeBase | None, on_trial: Callable[[TrialReco
     finally:
         progress.close()
         if recorder is not None and rerun_out is not None:
+            recorder.rec.flush()  # every chunk in the temp file before it is renamed
             recorder.close()
             rerun_out.commit()  # the recording of the trials that ran, complete
     learned = len(kb.preferences()) - prefs_before if kb is not None else 0
