@@ -30,7 +30,7 @@ import numpy as np
 
 from grasper.baselines.montecarlo import MonteCarloBaseline
 from grasper.errors import GrasperError
-from grasper.experiment import RunConfig, guarded_trial, run_trials
+from grasper.experiment import RunConfig, guarded_trial
 from grasper.kb import KnowledgeBase
 from grasper.perception import PerceptionResult, perceive
 from grasper.rig import open_rig, simulated_picture
@@ -87,19 +87,22 @@ def _perceived_scenes(seed: int, clutter: str, scenes: int, first: int) -> list[
 
 def _median_ms(plan: Callable[[PerceptionResult], Any], scenes: Sequence[PerceptionResult],
                repeats: int) -> dict[str, float]:
-    per_scene, refused = [], 0
+    per_scene, per_scene_cpu, refused = [], [], 0
     for seen in scenes:
-        times = []
+        times, cpu = [], []
         for _ in range(repeats):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             try:
                 plan(seen)
             except GrasperError:
                 refused += 1
             times.append(1e3 * (time.perf_counter() - t0))
+            cpu.append(1e3 * (time.thread_time() - c0))
         per_scene.append(float(np.median(times)))
+        per_scene_cpu.append(float(np.median(cpu)))
     return {"median_ms": float(np.median(per_scene)), "p95_ms": float(np.percentile(per_scene, 95)),
-            "scenes": float(len(scenes)), "refused_calls": float(refused)}
+            "median_cpu_ms": float(np.median(per_scene_cpu)), "scenes": float(len(scenes)),
+            "refused_calls": float(refused)}
 
 
 def explanation_times(samples: int, *, seed: int = 1, clutter: str = "low", scenes: int = 20,
@@ -128,26 +131,57 @@ def run_explanation_bench(*, seed: int = 1, clutter: str = "low", trials: int = 
     sweep = montecarlo_sweep(counts, trials=trials, seed=seed, clutter=clutter)
     plateau = plateau_samples(sweep)
     times = explanation_times(int(plateau["samples"]), seed=seed, clutter=clutter, scenes=scenes)
-    ratio = times["montecarlo"]["median_ms"] / times["grasper"]["median_ms"]
     return {"clutter": clutter, "seed": seed, "sweep": sweep, "plateau": plateau, "times": times,
-            "montecarlo_over_grasper": ratio}
+            "montecarlo_over_grasper": times["montecarlo"]["median_ms"] / times["grasper"]["median_ms"],
+            "montecarlo_over_grasper_cpu": times["montecarlo"]["median_cpu_ms"] / times["grasper"]["median_cpu_ms"]}
+
+
+class _MeteredPlanner:
+    """GRASPER's planner as the trial loop drives it, keeping each plan's Prolog
+    inferences and the thread CPU time of the explanation (both load-independent)."""
+
+    def __init__(self, kb: KnowledgeBase) -> None:
+        self.kb = kb
+        self.inferences: list[int] = []
+        self.cpu_ms: list[float] = []
+
+    def plan(self, objects: Any, target: str, gripper_opening_mm: float) -> Any:
+        t0 = time.thread_time()
+        self.kb.assert_scene(objects, target, gripper_opening_mm)
+        try:
+            plan = self.kb.plan(target)
+        finally:
+            self.cpu_ms.append(1e3 * (time.thread_time() - t0))
+        self.inferences.append(plan.inferences)
+        return plan
+
+    def check(self, plan: Any, step: int, readings: dict[str, float]) -> Any:
+        return self.kb.check(plan, step, readings)
+
+    def observe(self, plan: Any, success: bool) -> None:
+        """GRASPER never learns from the scored outcome."""
 
 
 def planning_drift(*, trials: int = 200, seed: int = 1, clutter: str = "low") -> dict[str, float]:
-    """Whether planning drifts over a long learning run: the median planning time of the
-    last 50 trials against that of trials 20-69 (a fresh knowledge base)."""
+    """Whether planning drifts over a long learning run (a fresh knowledge base): the
+    medians of the last 50 trials against those of trials 20-69, of the planning wall
+    time the trial loop records, of the explanation's thread CPU time and of the plans'
+    Prolog inferences."""
     if trials < 120:
         raise ValueError(f"`trials` must be >= 120, got {trials}")
     with tempfile.TemporaryDirectory() as tmp:
         cfg = RunConfig(trials=trials, seed=seed, clutter=clutter, kb_dir=Path(tmp), fresh=True, progress=False)
-        records = run_trials(cfg).records
-    ms = [r.timings_ms.get("planning") for r in records]
-    early = [m for m in ms[20:70] if m is not None]
-    late = [m for m in ms[-50:] if m is not None]
-    out = {"trials": float(trials), "median_20_69_ms": float(np.median(early)),
-           "median_last_50_ms": float(np.median(late))}
-    out["late_over_early"] = out["median_last_50_ms"] / out["median_20_69_ms"]
-    out["stored_plan_uses"] = float(sum(bool(r.from_stored_plan) for r in records))
+        kb = KnowledgeBase(Path(tmp), fresh=True)
+        planner = _MeteredPlanner(kb)
+        with open_rig(cfg.rig()) as rig:
+            records = [guarded_trial(i, cfg, kb, planner, rig) for i in range(trials)]
+    out: dict[str, float] = {"trials": float(trials),
+                             "stored_plan_uses": float(sum(bool(r.from_stored_plan) for r in records))}
+    series = {"planning_ms": [r.timings_ms.get("planning", np.nan) for r in records],
+              "explanation_cpu_ms": planner.cpu_ms, "inferences": [float(i) for i in planner.inferences]}
+    for name, xs in series.items():
+        early, late = float(np.nanmedian(xs[20:70])), float(np.nanmedian(xs[-50:]))
+        out[f"{name}_20_69"], out[f"{name}_last_50"], out[f"{name}_late_over_early"] = early, late, late / early
     return out
 
 
@@ -167,8 +201,9 @@ def format_figures(report: dict[str, Any]) -> list[str]:
     for key, label in (("vs_n", "planning vs the target's n"), ("vs_objects", "planning vs the object count")):
         rows = planning.get(key, [])
         if rows:
-            lines.append(f"{label + ' (ms, median / p95)':48s} " + "  ".join(
+            lines.append(f"{label + ' (ms, median / p95 / cpu)':48s} " + "  ".join(
                 f"n={r['n']:.0f},k={r['objects']:.0f}: {r['planning_ms']:.1f}/{r['planning_p95_ms']:.1f}"
+                f"/{r['planning_cpu_ms']:.1f}"
                 + (f" ({r['refused']:.0f} refused)" if r["refused"] else "") for r in rows))
     ex = report.get("explanation", {})
     mc = ex.get("vs_montecarlo")
@@ -176,14 +211,16 @@ def format_figures(report: dict[str, Any]) -> list[str]:
         t, p = mc["times"], mc["plateau"]
         lines.append(f"{'explanation, same perceived scenes (ms, median)':48s} GRASPER "
                      f"{t['grasper']['median_ms']:.2f}, Monte-Carlo at {p['samples']:.0f} samples "
-                     f"{t['montecarlo']['median_ms']:.2f} ({mc['montecarlo_over_grasper']:.1f}x); Monte-Carlo "
+                     f"{t['montecarlo']['median_ms']:.2f} ({mc['montecarlo_over_grasper']:.1f}x, thread CPU "
+                     f"{mc['montecarlo_over_grasper_cpu']:.1f}x); Monte-Carlo "
                      f"success there {p['success_rate']:.0%} (sweep: " + ", ".join(
                          f"{s['samples']:.0f}:{s['success_rate']:.0%}" for s in mc["sweep"]) + ")")
     drift = ex.get("drift")
     if drift:
-        lines.append(f"{'planning drift over ' + format(drift['trials'], '.0f') + ' trials':48s} median of trials "
-                     f"20-69 {drift['median_20_69_ms']:.1f} ms, of the last 50 {drift['median_last_50_ms']:.1f} ms "
-                     f"({drift['late_over_early']:.2f}x)")
+        lines.append(f"{'planning drift over ' + format(drift['trials'], '.0f') + ' trials':48s} " + ", ".join(
+            f"{name} {drift[name + '_20_69']:.1f} -> {drift[name + '_last_50']:.1f} "
+            f"({drift[name + '_late_over_early']:.2f}x)"
+            for name in ("planning_ms", "explanation_cpu_ms", "inferences")) + " (trials 20-69 -> last 50)")
     return lines
 
 

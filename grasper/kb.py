@@ -105,6 +105,7 @@ class Plan:
     params: dict[str, Any]
     from_stored_plan: bool
     _details: _PlanDetails = field(repr=False, compare=False)
+    inferences: int = 0  # Prolog inferences planning took (load-independent cost)
 
     @property
     def operators(self) -> tuple[Operator, ...]:
@@ -353,6 +354,7 @@ class KnowledgeBase:
             params=dict(d["params"]),
             from_stored_plan=bool(d["from_stored_plan"]),
             _details=_PlanDetails(),
+            inferences=int(d["inferences"]),
         )
 
     def explanation(self, plan: Plan) -> tuple[str, ProofGraph]:

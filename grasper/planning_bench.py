@@ -5,7 +5,9 @@ fits included, the camera render not) and the explanation (the scene asserted in
 the plan chosen by the stored generalized plan).  Targets with n from about 12 to 40
 are *octopus* silhouettes, a round body with 2 to 10 narrow arms (about four vertices
 an arm); the object count runs over the perception bench's scenes of 1 to 6 pieces.
-Pictures are drawn on the planner side (:func:`grasper.perception.bench.bench_image`),
+Wall-clock and thread CPU times are both reported (the CPU time does not count time the
+thread waited for a core, so it is the steadier figure on a loaded machine).  Pictures
+are drawn on the planner side (:func:`grasper.perception.bench.bench_image`),
 so this module never touches the simulator.  Run it in a process of its own: it opens a
 throw-away knowledge base.  ``python -m grasper.planning_bench`` prints the figures.
 """
@@ -59,9 +61,9 @@ def octopus_outline(cx: float, cy: float, arms: int, turn_deg: float = 0.0) -> n
 
 def _planned(kb: KnowledgeBase, image: npt.NDArray[np.uint8], cal: CameraCalibration) -> dict[str, float]:
     """Perceive the picture and plan its target as the trial loop does; times in ms."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     seen = perceive(image, cal)
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.thread_time()
     if seen.outcome != "ok" or seen.target is None:
         raise ValueError(f"bench picture not usable: {seen.outcome}")
     kb.assert_scene(seen.objects, seen.target, _OPENING_MM)
@@ -70,15 +72,18 @@ def _planned(kb: KnowledgeBase, image: npt.NDArray[np.uint8], cal: CameraCalibra
         refused = 0.0
     except PlanningError:
         refused = 1.0
-    t2 = time.perf_counter()
+    t2, c2 = time.perf_counter(), time.thread_time()
     target = next(o for o in seen.objects if o.name == seen.target)
     return {"perception_ms": 1e3 * (t1 - t0), "explanation_ms": 1e3 * (t2 - t1),
-            "planning_ms": 1e3 * (t2 - t0), "n": float(target.n), "objects": float(len(seen.objects)),
-            "refused": refused}
+            "planning_ms": 1e3 * (t2 - t0), "perception_cpu_ms": 1e3 * (c1 - c0),
+            "explanation_cpu_ms": 1e3 * (c2 - c1), "planning_cpu_ms": 1e3 * (c2 - c0),
+            "n": float(target.n), "objects": float(len(seen.objects)), "refused": refused}
 
 
 def _summary(runs: list[dict[str, float]]) -> dict[str, float]:
-    out = {k: float(np.median([r[k] for r in runs])) for k in ("perception_ms", "explanation_ms", "planning_ms")}
+    keys = ("perception_ms", "explanation_ms", "planning_ms", "perception_cpu_ms", "explanation_cpu_ms",
+            "planning_cpu_ms")
+    out = {k: float(np.median([r[k] for r in runs])) for k in keys}
     out["planning_p95_ms"] = float(np.percentile([r["planning_ms"] for r in runs], 95))
     out["n"] = float(np.median([r["n"] for r in runs]))
     out["objects"] = float(np.median([r["objects"] for r in runs]))
@@ -104,8 +109,8 @@ def run_planning_bench(
 
     Returns:
         ``vs_n`` and ``vs_objects``: one summary per setting (``n``, ``objects``,
-        ``perception_ms``, ``explanation_ms``, ``planning_ms`` medians,
-        ``planning_p95_ms``, ``refused``, ``calls``).
+        ``perception_ms``, ``explanation_ms``, ``planning_ms`` medians and their
+        ``*_cpu_ms`` thread CPU times, ``planning_p95_ms``, ``refused``, ``calls``).
     """
     cal = CameraCalibration.nominal()
     cx, cy = WORKSPACE_CENTER_MM

@@ -106,19 +106,23 @@ kb_plan(Target, Plan) :-
 %!  kb_plan_chosen(+Target:atom, -Plan:dict) is det.
 %
 %   Plan Target in the current scene and say only what was chosen:
-%   `plan_id`, `target`, `from_stored_plan` and `params`.  This is what the
-%   planning path needs; the operators with their monitor texts and the
-%   proof size are asked for when they are used.
+%   `plan_id`, `target`, `from_stored_plan`, `params` and `inferences`
+%   (what planning took, a load-independent measure of its cost).  This is
+%   what the planning path needs; the operators with their monitor texts
+%   and the proof size are asked for when they are used.
 %
 %   @error existence_error(grasp, Target) if there is no plan.
 
 kb_plan_chosen(Target, py{plan_id: Id, target: Target,
-                          from_stored_plan: @(Stored), params: Params}) :-
+                          from_stored_plan: @(Stored), params: Params,
+                          inferences: I}) :-
     must_be(atom, Target),
     theory_(T),
     (   gripper(G) -> true ; existence_error(gripper, scene) ),
+    statistics(inferences, I0),
     (   plan_goal(T, grasp_object(G, Target), Id, Stored)
-    ->  plan_parameter_values(Id, PVs),
+    ->  statistics(inferences, I1), I is I1 - I0,
+        plan_parameter_values(Id, PVs),
         params_dict_(PVs, Params)
     ;   existence_error(grasp, Target)
     ).
