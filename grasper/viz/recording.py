@@ -144,4 +144,6 @@ class TrialRecorder:
                                                             media_type=rr.MediaType.MARKDOWN))
 
     def close(self) -> None:
+        """Write every logged chunk to the file (waiting for it), then close the file."""
+        self.rec.flush()
         self.rec.disconnect()
