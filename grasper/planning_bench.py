@@ -2,9 +2,9 @@
 
 Planning is what the trial loop times as ``planning``: perception of a picture (n-gon
 fits included, the camera render not) and the explanation (the scene asserted in Prolog,
-the plan chosen by the stored generalized plan).  Targets with n from about 12 to 40
-are *octopus* silhouettes, a round body with 2 to 10 narrow arms (about four vertices
-an arm); the object count runs over the perception bench's scenes of 1 to 6 pieces.
+the plan chosen by the stored generalized plan).  Targets with n from about 10 to 32
+are *octopus* silhouettes, a mantle with 1 to 8 narrow arms (about three vertices an
+arm); the object count runs over the perception bench's scenes of 1 to 6 pieces.
 Wall-clock and thread CPU times are both reported (the CPU time does not count time the
 thread waited for a core, so it is the steadier figure on a loaded machine).  Pictures
 are drawn on the planner side (:func:`grasper.perception.bench.bench_image`),
@@ -36,25 +36,32 @@ __all__ = ["octopus_outline", "run_planning_bench"]
 
 logger = logging.getLogger(__name__)
 
-_BODY_MM = 14.0  # mm: radius of an octopus's body
-_ARM_MM = 22.0  # mm: length of an arm beyond the body
-_ARM_WIDTH_MM = 5.0  # mm: width of an arm
+_MANTLE_MM = (13.0, 16.0)  # mm: semi-axes (across, along) of an octopus's mantle
+_MANTLE_OFFSET_MM = 10.0  # mm: the mantle's centre above the arms' root
+_ARM_MM = 34.0  # mm: length of an arm from the root
+_ARM_WIDTH_MM = 4.0  # mm: width of an arm
+_ARM_FAN_DEG = 110.0  # deg: the arms fan out over this angle, pointing away from the mantle
 _OPENING_MM = 10.0  # mm: the gripper's opening at rest, as the rig leaves it
 
 
 def octopus_outline(cx: float, cy: float, arms: int, turn_deg: float = 0.0) -> npt.NDArray[np.float64]:
-    """An octopus silhouette: a body of radius 14 mm with ``arms`` arms 22 mm long and
-    5 mm wide, evenly spaced from ``turn_deg``, centred at (cx, cy); (M,2) mm, CCW.
+    """An octopus silhouette about 60 mm long: an elliptic mantle (26 mm across) with
+    ``arms`` arms 34 mm long and 4 mm wide fanned out below it, turned by ``turn_deg``
+    and centred at (cx, cy); (M,2) mm, CCW.  Each arm adds about three vertices to its
+    n-gon; the mantle stays graspable across.
 
     >>> octopus_outline(0.0, 0.0, 2).shape[1]
     2
     """
     if arms < 1:
         raise ValueError(f"arms must be >= 1, got {arms}")
-    shape = shapely.Point(0.0, 0.0).buffer(_BODY_MM, 32)
+    mantle = affinity.scale(shapely.Point(0.0, 0.0).buffer(1.0, 32), *_MANTLE_MM)
+    shape = affinity.translate(mantle, 0.0, _MANTLE_OFFSET_MM)
     for j in range(arms):
-        arm = shapely.box(0.0, -_ARM_WIDTH_MM / 2.0, _BODY_MM + _ARM_MM, _ARM_WIDTH_MM / 2.0)
-        shape = shape.union(affinity.rotate(arm, 360.0 * j / arms + turn_deg, origin=(0.0, 0.0)))
+        angle = -90.0 + (_ARM_FAN_DEG * (j / (arms - 1) - 0.5) if arms > 1 else 0.0)
+        arm = shapely.box(0.0, -_ARM_WIDTH_MM / 2.0, _ARM_MM, _ARM_WIDTH_MM / 2.0)
+        shape = shape.union(affinity.rotate(arm, angle, origin=(0.0, 0.0)))
+    shape = affinity.rotate(shape, turn_deg, origin=(0.0, 0.0))
     pts = np.asarray(shape.exterior.coords)[:-1]
     return pts + np.array([cx, cy])
 
@@ -93,7 +100,7 @@ def _summary(runs: list[dict[str, float]]) -> dict[str, float]:
 
 
 def run_planning_bench(
-    arms: tuple[int, ...] = (2, 4, 6, 8, 10),
+    arms: tuple[int, ...] = (1, 3, 5, 8),
     objects: tuple[int, ...] = (1, 2, 3, 4, 5, 6),
     scenes: int = 5,
     repeats: int = 3,
@@ -101,7 +108,7 @@ def run_planning_bench(
     """Median planning ms (perception, explanation, both) against n and the object count.
 
     Args:
-        arms: Arm counts of the lone octopus targets (n is about 4 per arm).
+        arms: Arm counts of the lone octopus targets (n is about 7 + 3 per arm).
         objects: Piece counts of the perception bench's scenes.
         scenes: Pictures (turns, layouts and noise seeds) per setting.
         repeats: Timed plannings per picture (each a new scene generation, so nothing

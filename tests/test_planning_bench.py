@@ -12,14 +12,14 @@ from grasper.planning_bench import octopus_outline
 from grasper.workcell import WORKSPACE_CENTER_MM
 
 
-def test_octopus_targets_span_n_from_about_12_to_40() -> None:
+def test_octopus_targets_span_n_from_about_10_to_32() -> None:
     cx, cy = WORKSPACE_CENTER_MM
     ns = []
-    for arms in (2, 4, 8, 10):
+    for arms in (1, 3, 5, 8):
         seen = perceive(bench_image([octopus_outline(cx, cy, arms)], 0), CameraCalibration.nominal())
         assert seen.outcome == "ok" and len(seen.objects) == 1
         ns.append(seen.objects[0].n)
-    assert ns == sorted(ns) and ns[0] <= 14 and ns[2] >= 30 and ns[3] >= 36
+    assert ns == sorted(ns) and len(set(ns)) == 4 and ns[0] <= 12 and ns[3] >= 30
 
 
 def test_plateau_is_the_smallest_count_within_one_trial_of_the_best() -> None:
