@@ -46,8 +46,8 @@ def explain_scene(*, seed: int, trial: int, kb_dir: Path, pieces: str = "train",
             out.append(f"      expect {m.expectation}; until {m.termination}; because {m.justification}")
     out.append("")
     out.append("why these parameter values (current rules):")
-    for param in ("opening_width", "grasp_faces"):
-        out.append(kb.rules_text(param))
+    for param in kb.parameters():  # the theory's parameters: no code names one
+        out.append(kb.rules_text(param.name))
     out.append("")
     out.append("explanation:")
     out.append(kb.explanation(plan)[0])
