@@ -15,8 +15,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import lru_cache
+from math import cos, pi, sin
 
-from shapely import affinity
+import numpy as np
+import numpy.typing as npt
+import shapely
 from shapely.geometry import LineString, Polygon, box
 
 __all__ = [
@@ -33,12 +37,33 @@ _FAR_MM = 1.0e5  # half length of the band strip (mm); far beyond the workspace
 Vertices = Sequence[Sequence[float]]
 
 
-def _in_grasp_frame(vertices: Vertices, x: float, y: float, angle_deg: float) -> Polygon:
-    poly = Polygon([(float(px), float(py)) for px, py in vertices])
-    moved = affinity.translate(poly, -x, -y)
-    return affinity.rotate(moved, -angle_deg, origin=(0.0, 0.0))
+def _to_grasp_frame(coords: npt.NDArray[np.float64], x: float, y: float, angle_deg: float) -> npt.NDArray[np.float64]:
+    """Table-frame coordinates (N,2) into the grasp frame: shapely's ``translate(-x, -y)``
+    then ``rotate(-angle_deg, origin=(0, 0))``, with the very same arithmetic (their
+    affine matrices applied element by element), so the results are shapely's own."""
+    angle = -angle_deg * pi / 180.0
+    cosp, sinp = cos(angle), sin(angle)
+    if abs(cosp) < 2.5e-16:
+        cosp = 0.0
+    if abs(sinp) < 2.5e-16:
+        sinp = 0.0
+    cx, cy = coords.T
+    mx, my = 1.0 * cx + 0.0 * cy + (-x), 0.0 * cx + 1.0 * cy + (-y)
+    off_x, off_y = 0.0 - 0.0 * cosp + 0.0 * sinp, 0.0 - 0.0 * sinp - 0.0 * cosp
+    return np.stack([cosp * mx + (-sinp) * my + off_x, sinp * mx + cosp * my + off_y]).T
 
 
+def _in_grasp_frame(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float) -> npt.NDArray[np.object_]:
+    """The polygons moved into the grasp frame, all at once (shapely.transform)."""
+    return shapely.transform(np.asarray(polygons, dtype=object),
+                             lambda c: _to_grasp_frame(c, x, y, angle_deg))
+
+
+def _polygon(vertices: Vertices) -> Polygon:
+    return Polygon([(float(px), float(py)) for px, py in vertices])
+
+
+@lru_cache(maxsize=8)
 def _band(band_mm: float) -> Polygon:
     return box(-_FAR_MM, -band_mm / 2.0, _FAR_MM, band_mm / 2.0)
 
@@ -59,7 +84,7 @@ def min_span(
     >>> min_span([(100, 100), (110, 100), (110, 110)], 0, 0, 0, 20)
     (0.0, 0.0)
     """
-    clipped = _in_grasp_frame(vertices, x, y, angle_deg).intersection(_band(band_mm))
+    clipped = shapely.intersection(_in_grasp_frame([_polygon(vertices)], x, y, angle_deg)[0], _band(band_mm))
     if clipped.is_empty:
         return (0.0, 0.0)
     minu, _, maxu, _ = clipped.bounds
@@ -79,12 +104,13 @@ def closest_distance(
     >>> closest_distance([], 0, 0, 0, 20)
     1000000.0
     """
+    if not others:
+        return round(NO_NEIGHBOUR_MM, 6)
     axis = LineString([(0.0, -band_mm / 2.0), (0.0, band_mm / 2.0)])
-    best = NO_NEIGHBOUR_MM
-    for vertices in others:
-        clipped = _in_grasp_frame(vertices, x, y, angle_deg).intersection(_band(band_mm))
-        if not clipped.is_empty:
-            best = min(best, float(clipped.distance(axis)))
+    clipped = shapely.intersection(_in_grasp_frame([_polygon(v) for v in others], x, y, angle_deg),
+                                   _band(band_mm))
+    hits = clipped[~shapely.is_empty(clipped)]
+    best = min([NO_NEIGHBOUR_MM, *(float(d) for d in shapely.distance(hits, axis))])
     return round(best, 6)
 
 
