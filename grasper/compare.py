@@ -362,17 +362,19 @@ def format_table(doc: dict[str, Any]) -> str:
              + (f", {c['transfer_trials'] or c['trials']} on the {c['transfer']} pieces" if c["transfer"] else ""),
              ""]
     head = (f"{'run':36s} {'trials':>6s} {'success [95% Wilson]':>22s} {'1st half':>8s} {'2nd half':>8s} "
-            f"{'to 90%':>10s} {'viol.':>5s} {'max/exp':>7s} {'prefs':>5s} {'unexpl.':>7s} {'refused':>7s} {'errors':>6s}")
+            f"{'to 90%':>10s} {'viol.':>5s} {'max/exp':>7s} {'prefs':>5s} {'tunings':>7s} {'unexpl.':>7s} {'refused':>7s} "
+            f"{'errors':>6s}")
     for g in dict.fromkeys(r["group"] for r in doc["rows"]):
         lines += [f"-- {g}", head]
         for r in (r for r in doc["rows"] if r["group"] == g):
             lo, hi = r["wilson95"]
             worst = max(r["max_violations_of_one_expectation_per_run"].values(), default=0)
             prefs = sum(r["preferences_learned"]) / len(r["preferences_learned"])
+            tunings = sum(r["tunings"]) / len(r["tunings"])
             lines.append(f"{r['row']:36s} {r['trials']:6d} {_pct(r['success_rate']):>5s} [{_pct(lo):>4s}, {_pct(hi):>4s}]"
                          f"       {_pct(r['success_rate_first_half']):>8s} {_pct(r['success_rate_last_half']):>8s} "
                          f"{_to90(r['trials_to_rolling_90']):>10s} {r['violations']:5d} {worst:7d} {prefs:5.1f} "
-                         f"{r['unexplained']:7d} {r['refusals']:7d} {r['errors']:6d}")
+                         f"{tunings:7.1f} {r['unexplained']:7d} {r['refusals']:7d} {r['errors']:6d}")
         for r in (r for r in doc["rows"] if r["group"] == g):
             if r["failures_by_expectation"]:
                 exp = ", ".join(f"{n} x {e}" for e, n in sorted(r["failures_by_expectation"].items(), key=lambda kv: -kv[1]))
@@ -381,6 +383,9 @@ def format_table(doc: dict[str, Any]) -> str:
                 out = ", ".join(f"{n} x {e}" for e, n in sorted(r["failures_by_outcome"].items(), key=lambda kv: -kv[1]))
                 lines.append(f"   {r['row']}: failed as {out}")
         lines.append("")
+    lines += ["columns: success pooled over seeds; to 90% = trials to a rolling 90% over 10 trials (median over",
+              "  the seeds that reached it); viol. = violated expectations; max/exp = most violations of one",
+              "  expectation in one run; prefs, tunings = per run (mean); unexpl. = violations nothing explained", ""]
     for f in doc.get("failed_cells", []):
         lines.append(f"FAILED CELL (not in the rows): seed {f['seed']} {', '.join(f['rows'])} after "
                      f"{f['attempts']} attempts: {f['error']}")

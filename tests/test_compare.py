@@ -1,0 +1,64 @@
+"""The paired evaluation's bookkeeping (grasper/compare.py) on synthetic runs: rows pool
+their seeds, pairs are per seed on the same scenes, and the table says what it holds."""
+
+from __future__ import annotations
+
+import pytest
+
+from grasper.compare import (FIXED, LEARNING, CompareConfig, cells_for, format_table, paired_rows,
+                             summarize_rows)
+from grasper.stats import wilson_interval
+
+
+def _run(seed: int, row: str, outcomes: str, *, pieces: str = "abcdefghij") -> dict:
+    trials = [{"index": i, "piece": pieces[i % len(pieces)], "success": c == "1",
+               "outcome": "held" if c == "1" else "not held",
+               "violation": None if c == "1" else "force(zed) < 30",
+               "tuned": [{"parameter": "p", "direction": "increase"}] if (c == "0" and row == LEARNING) else [],
+               "unexplained": False, "refused": None, "error": None, "params": {}, "plan_ms": 5.0}
+              for i, c in enumerate(outcomes)]
+    return {"seed": seed, "row": row, "group": "g", "method": "grasper", "trials": trials,
+            "summary": {"preferences_learned": sum(len(t["tuned"]) for t in trials)}}
+
+
+def test_rows_pool_seeds_and_pairs_are_per_seed() -> None:
+    runs = [_run(1, LEARNING, "0111111111"), _run(2, LEARNING, "0011111111"),
+            _run(1, FIXED, "0101010101"), _run(2, FIXED, "0000011111")]
+    rows = {r["row"]: r for r in summarize_rows(runs)}
+    learn = rows[LEARNING]
+    assert (learn["trials"], learn["successes"]) == (20, 17)
+    assert learn["wilson95"] == list(wilson_interval(17, 20))
+    assert learn["max_violations_of_one_expectation_per_run"] == {"force(zed) < 30": 2}
+    assert learn["tunings"] == [1, 2] and learn["preferences_learned"] == [1, 2]
+    assert rows[FIXED]["trials_to_rolling_90"] == [None, None]
+    (pair,) = paired_rows(runs)
+    assert pair["per_seed_difference"] == pytest.approx([0.4, 0.3])
+    assert pair["fewer_violations_per_seed"] == [4, 3]
+    text = format_table({"config": {"seeds": [1, 2], "trials": 10, "transfer": None, "transfer_trials": None},
+                         "rows": list(rows.values()), "paired": [pair], "failed_cells": []})
+    assert "85% [" in text and "learning - fixed: +35.0 points" in text
+
+
+def test_a_pair_on_different_scenes_is_refused() -> None:
+    runs = [_run(1, LEARNING, "1111"), _run(1, FIXED, "1111", pieces="zyxw")]
+    with pytest.raises(RuntimeError, match="same scenes"):
+        paired_rows(runs)
+
+
+def test_the_grid_pairs_every_method_on_every_seed() -> None:
+    cfg = CompareConfig(seeds=(3, 4), trials=5, transfer="heldout", transfer_trials=2, baselines=("tabular",))
+    cells = cells_for(cfg)
+    assert len(cells) == 2 * 3
+    for seed in (3, 4):
+        rows = [run.row for c in cells if c.seed == seed for run in c.runs]
+        assert rows.count(LEARNING) == 1 and rows.count("tabular") == 2
+    learn = next(c for c in cells if c.runs[0].row == LEARNING)
+    assert [r.kb for r in learn.runs] == ["fresh", "own"], "the transfer run uses the KB its learning run left"
+    assert [r.learn for r in learn.runs] == [True, False]
+
+
+def test_bad_configurations_are_refused() -> None:
+    for bad in ({"seeds": ()}, {"seeds": (1, 1)}, {"trials": 0}, {"clutter": ("dense",)},
+                {"baselines": ("oracle",)}, {"workers": -1}):
+        with pytest.raises(ValueError):
+            CompareConfig(**bad)  # type: ignore[arg-type]
