@@ -46,8 +46,9 @@ def _parse_args(argv: list[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(
         prog="grasper emulator",
         description="Emulate the UMI RTX controller (two IPs) on a pseudo-terminal. The servos run on "
-                    "the wall clock and every command is answered at once (well within the ~3 ms the real "
-                    "arm's 9600 baud line takes for a 3-byte reply), whatever the log level.",
+                    "the wall clock; a command is answered as soon as it is read, from the last servo "
+                    "tick's state, and the physics and the log (-vv) wait until the reply is out (the real "
+                    "arm's 9600 baud line takes ~3 ms for a 3-byte reply).",
         epilog="Drive scale: MAX_FORCE/CURRENT_FORCE 0..100 = 0..peak force; SPEED s = 10 s counts/s. "
                "INIT and the soak commands run the IPs' built-in programs; a stalled move reports the "
                "axis-stopped bit (see grasper/rtx/emulator/programs.py and axis.py for what is assumed).",
