@@ -221,7 +221,7 @@ def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any
     execution: Execution | None = None
     refinement: Refinement | None = None
     if seen.outcome != "ok":
-        record.refused, record.outcome = f"perception: {seen.outcome}", f"refused ({seen.outcome})"
+        record.refused, record.outcome = f"perception: {seen.why}", f"refused ({seen.outcome})"
     else:
         # the gripper encoder at rest is an external data approximation: keep it in the physical range
         opening = min(max(rig.arm.opening_mm, 0.0), GRIPPER_MAX_OPENING_MM)

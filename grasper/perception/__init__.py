@@ -6,7 +6,7 @@ Never imports ``grasper.sim`` (design.md, "the wall").  See ``pipeline.perceive`
 from __future__ import annotations
 
 from grasper.perception.errors import PerceptionError
-from grasper.perception.facts import ObjectFacts, PerceptionResult
+from grasper.perception.facts import ObjectFacts, PerceptionResult, RefusedObject
 from grasper.perception.pipeline import (
     HAUSDORFF_LIMIT_MM,
     MAX_PIECE_AREA_MM2,
@@ -25,5 +25,6 @@ __all__ = [
     "ObjectFacts",
     "PerceptionError",
     "PerceptionResult",
+    "RefusedObject",
     "perceive",
 ]

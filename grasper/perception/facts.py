@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["ObjectFacts", "PerceptionResult"]
+__all__ = ["ObjectFacts", "RefusedObject", "PerceptionResult"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,6 +46,30 @@ class ObjectFacts:
         return abs(0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
 
 
+def _rank(name: str) -> float:
+    """The number K of a name ``oK`` (the pipeline's order), else infinity."""
+    return float(name[1:]) if name[:1] == "o" and name[1:].isdigit() else math.inf
+
+
+@dataclass(frozen=True, slots=True)
+class RefusedObject:
+    """A blob perception saw but could not approximate by a valid simple n-gon.
+
+    Attributes:
+        name: ``oK``, numbered with the objects (by distance from the workspace centre).
+        reason: Why no valid n-gon within the limit could be made (for people).
+        contour_mm: (M,2) float64 the sensed contour, table frame, mm.
+    """
+
+    name: str
+    reason: str
+    contour_mm: npt.NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        if not self.name or not self.reason:
+            raise ValueError("a refused object needs a name and a reason")
+
+
 @dataclass(frozen=True, slots=True)
 class PerceptionResult:
     """Everything seen in one picture.
@@ -60,16 +84,22 @@ class PerceptionResult:
             area or extent is larger than any single piece's).
         at_edge: Names of objects touching the image border (partly out of view).
         specks: Number of blobs dropped as smaller than any piece.
+        refused: Blobs big enough to be pieces that no valid simple n-gon could
+            approximate (:mod:`grasper.perception.polygon`), with the reason.  They are
+            not among ``objects``, but named in the same sequence: a refused ``o1`` is
+            the target, refused, and a refused neighbour is an obstacle the planner
+            cannot see, so either way the scene is refused (``outcome``).
     """
 
     objects: tuple[ObjectFacts, ...]
     merged: tuple[str, ...] = ()
     at_edge: tuple[str, ...] = ()
     specks: int = 0
+    refused: tuple[RefusedObject, ...] = ()
 
     def __post_init__(self) -> None:
-        names = {o.name for o in self.objects}
-        if len(names) != len(self.objects):
+        names = {o.name for o in self.objects} | {r.name for r in self.refused}
+        if len(names) != len(self.objects) + len(self.refused):
             raise ValueError("object names must be unique")
         for field in ("merged", "at_edge"):
             unknown = set(getattr(self, field)) - names
@@ -79,20 +109,43 @@ class PerceptionResult:
     @property
     def empty(self) -> bool:
         """True when no piece is in view."""
-        return not self.objects
+        return not self.objects and not self.refused
 
     @property
     def target(self) -> str | None:
-        """The target's name (``o1``), or None when the workspace is empty."""
-        return self.objects[0].name if self.objects else None
+        """The target's name (``o1``: nearest the workspace centre), or None when the
+        workspace is empty."""
+        if not self.refused:
+            return self.objects[0].name if self.objects else None
+        return min([o.name for o in self.objects] + [r.name for r in self.refused], key=_rank)
 
     @property
     def outcome(self) -> str:
-        """``"empty"``, ``"target_merged"``, ``"target_at_edge"`` or ``"ok"``."""
+        """``"empty"``, ``"target_refused"``, ``"target_merged"``, ``"target_at_edge"``,
+        ``"neighbour_refused"`` or ``"ok"``."""
         if self.empty:
             return "empty"
-        if self.objects[0].name in self.merged:
+        target = self.target
+        if any(r.name == target for r in self.refused):
+            return "target_refused"
+        if target in self.merged:
             return "target_merged"
-        if self.objects[0].name in self.at_edge:
+        if target in self.at_edge:
             return "target_at_edge"
+        if self.refused:
+            return "neighbour_refused"
         return "ok"
+
+    @property
+    def why(self) -> str:
+        """The outcome for people: the outcome, and for a refused object its name and why.
+
+        >>> import numpy as np
+        >>> r = RefusedObject("o2", "the contour crosses itself into 2 parts", np.zeros((3, 2)))
+        >>> PerceptionResult(objects=(), refused=(r,)).why
+        'target_refused: o2: the contour crosses itself into 2 parts'
+        """
+        text = self.outcome
+        if self.refused and text in ("target_refused", "neighbour_refused"):
+            text += ": " + "; ".join(f"{r.name}: {r.reason}" for r in self.refused)
+        return text

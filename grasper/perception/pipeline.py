@@ -4,7 +4,8 @@ Steps: validate the image; normalise the lighting and threshold (:mod:`.segment`
 outer contours refined to sub-pixel edges (:mod:`.contours`); pixels -> table-frame mm
 through the *given* (nominal) calibration, on the table plane z = 0; drop specks; flag
 blobs touching the image border or larger than any single piece; one n-gon per blob
-(:mod:`.ngon`); name them ``o1..oN`` by distance of their contour's centroid from
+(:mod:`.ngon`), made a valid simple polygon or the blob refused with the reason
+(:mod:`.polygon`); name them ``o1..oN`` by distance of their contour's centroid from
 ``WORKSPACE_CENTER_MM``.
 
 Documented error (what the tests hold it to).  The n-gon is within ``hausdorff_limit_mm``
@@ -34,8 +35,8 @@ import numpy.typing as npt
 
 from grasper.calibration import CameraCalibration
 from grasper.perception.contours import outer_contours, refine_edges
-from grasper.perception.facts import ObjectFacts, PerceptionResult
-from grasper.perception.ngon import fit_ngon
+from grasper.perception.facts import ObjectFacts, PerceptionResult, RefusedObject
+from grasper.perception.polygon import NgonRefusal, simple_ngon
 from grasper.perception.segment import piece_mask
 from grasper.perception.validate import checked_image
 from grasper.workcell import WORKSPACE_CENTER_MM
@@ -108,7 +109,8 @@ def perceive(
 
     Returns:
         The objects and outcome flags (empty workspace, merged pieces, pieces at the
-        image edge are data, not errors).
+        image edge, blobs no valid simple n-gon approximates are data, not errors).
+        Every object's n-gon is a valid simple CCW polygon (``polygon.ngon_problem``).
 
     Raises:
         PerceptionError: The image is malformed (see ``checked_image``).
@@ -129,7 +131,7 @@ def perceive(
         return PerceptionResult(objects=())
     grey = img.astype(np.float32)
     mm2_per_px2 = calibration.mm_per_px() ** 2
-    found: list[tuple[float, ObjectFacts, bool, bool]] = []
+    found: list[tuple[float, ObjectFacts | RefusedObject, bool, bool]] = []
     specks = 0
     for c_px in outer_contours(mask):
         if cv2.contourArea(c_px.astype(np.float32)) * mm2_per_px2 < min_piece_area_mm2:
@@ -137,21 +139,35 @@ def perceive(
             continue
         at_edge = _touches_border(c_px, calibration)
         contour = _ccw(calibration.pixel_to_table(refine_edges(c_px, grey)))
-        fit = fit_ngon(contour, hausdorff_limit_mm)
+        dist = float(np.hypot(*(_centroid(contour) - np.asarray(WORKSPACE_CENTER_MM))))
+        fit = simple_ngon(contour, hausdorff_limit_mm)
+        if isinstance(fit, NgonRefusal):
+            found.append((dist, RefusedObject("?", fit.reason, contour), False, at_edge))
+            continue
+        if fit.repair:
+            logger.debug("perceive: n-gon at %.1f mm from the centre: %s", dist, fit.repair)
         facts = ObjectFacts(
             name="?",
             vertices_mm=tuple((float(x), float(y)) for x, y in fit.vertices_mm),
-            contour_mm=contour,
+            contour_mm=fit.contour_mm,
             hausdorff_mm=fit.hausdorff_mm,
             n=fit.n,
         )
         merged = facts.area_mm2 > max_piece_area_mm2 or _extent_mm(contour) > max_piece_extent_mm
-        dist = float(np.hypot(*(_centroid(contour) - np.asarray(WORKSPACE_CENTER_MM))))
         found.append((dist, facts, merged, at_edge))
     found.sort(key=lambda item: item[0])
-    objects, merged_names, edge_names = [], [], []
+    return _named(found, specks)
+
+
+def _named(found: list[tuple[float, ObjectFacts | RefusedObject, bool, bool]], specks: int) -> PerceptionResult:
+    """The result with the blobs named ``o1..oN`` in the order of `found`."""
+    objects, refused, merged_names, edge_names = [], [], [], []
     for k, (_, facts, merged, at_edge) in enumerate(found, start=1):
         name = f"o{k}"
+        if isinstance(facts, RefusedObject):
+            refused.append(RefusedObject(name, facts.reason, facts.contour_mm))
+            logger.info("perceive: %s refused: %s", name, facts.reason)
+            continue
         objects.append(
             ObjectFacts(name, facts.vertices_mm, facts.contour_mm, facts.hausdorff_mm, facts.n)
         )
@@ -159,7 +175,7 @@ def perceive(
             merged_names.append(name)
         if at_edge:
             edge_names.append(name)
-    result = PerceptionResult(tuple(objects), tuple(merged_names), tuple(edge_names), specks)
-    logger.debug("perceive: %d objects, merged %s, at edge %s, %d specks",
-                 len(objects), merged_names, edge_names, specks)
+    result = PerceptionResult(tuple(objects), tuple(merged_names), tuple(edge_names), specks, tuple(refused))
+    logger.debug("perceive: %d objects, merged %s, at edge %s, %d specks, refused %s",
+                 len(objects), merged_names, edge_names, specks, [r.name for r in refused])
     return result
