@@ -29,8 +29,9 @@ def _add_run_options(p: argparse.ArgumentParser, *, trials: int) -> None:
                    help="knowledge base to read and write (default: the repo's kb/)")
     p.add_argument("--fresh", action="store_true", help="start that KB from the initial knowledge (learned files are set aside, not deleted)")
     p.add_argument("--no-learn", action="store_true", help="never refine: the paper's non-tuning runs (fixed baseline)")
-    p.add_argument("--pieces", type=T.pieces, default="train", metavar="train|heldout|DIR",
-                   help="piece set: built-in training or held-out set, or a folder of PNG silhouettes / JSON polygons")
+    p.add_argument("--pieces", type=T.pieces, default="train", metavar="train|heldout|complex|DIR",
+                   help="piece set: built-in training, held-out or complex set (thin limbs, deep concavities, "
+                   "spirals, near-touching parts), or a folder of PNG silhouettes / JSON polygons")
     p.add_argument("--piece-size", type=T.piece_size_mm, default=60.0, metavar="MM",
                    help=f"longest side of imported pieces, {T.MIN_PIECE_MM:g} to {T.MAX_PIECE_MM:g} (default %(default)s mm)")
     p.add_argument("--clutter", choices=T.CLUTTER, default="none", help="neighbouring pieces around the target")
@@ -67,7 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("explain", help="plan one scene and print the proof, the chosen parameters and why")
     p.add_argument("--seed", type=T.seed, default=1, metavar="S")
     p.add_argument("--kb", type=T.kb_folder, default=DEFAULT_KB, metavar="DIR")
-    p.add_argument("--pieces", type=T.pieces, default="train", metavar="train|heldout|DIR")
+    p.add_argument("--pieces", type=T.pieces, default="train", metavar="train|heldout|complex|DIR")
     p.add_argument("--piece-size", type=T.piece_size_mm, default=60.0, metavar="MM")
     p.add_argument("--clutter", choices=T.CLUTTER, default="none")
     p.add_argument("--trial", type=T.index, default=0, metavar="I", help="which scene of the seeded sequence (default 0)")
@@ -92,7 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--clutter", type=T.choice_list(T.CLUTTER), default=("low",), metavar="LEVEL,...",
                    help="clutter levels: none, low, high (default low)")
     p.add_argument("--pieces", type=T.piece_sets, default=("train",), metavar="SET,...",
-                   help="piece sets to learn on: train, heldout or a folder (default train)")
+                   help="piece sets to learn on: train, heldout, complex or a folder (default train)")
     p.add_argument("--transfer", type=_transfer, default="heldout", metavar="SET|none",
                    help="piece set for the transfer rows, learned KB vs initial KB, no learning (default heldout)")
     p.add_argument("--transfer-trials", type=T.count, metavar="N", help="trials of a transfer run (default: --trials)")

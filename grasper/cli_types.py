@@ -86,8 +86,8 @@ def folder(text: str) -> Path:
 
 
 def pieces(text: str) -> str:
-    """``train``, ``heldout`` or an existing folder of pieces."""
-    if text in ("train", "heldout"):
+    """``train``, ``heldout``, ``complex`` or an existing folder of pieces."""
+    if text in ("train", "heldout", "complex"):
         return text
     folder(text)
     return text
@@ -161,7 +161,7 @@ def choice_list(choices: tuple[str, ...], *, allow_all: bool = False) -> Callabl
 
 
 def piece_sets(text: str) -> tuple[str, ...]:
-    """Comma-separated piece sets: train, heldout or folders."""
+    """Comma-separated piece sets: train, heldout, complex or folders."""
     words = tuple(x.strip() for x in text.split(",") if x.strip())
     if not words:
         raise _error(f"expected comma-separated piece sets, got {text!r}")

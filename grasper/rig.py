@@ -183,7 +183,7 @@ class Rig:
 def _piece_pool(pieces: str, piece_size_mm: float) -> Any:
     from grasper.sim import load_pieces
 
-    return pieces if pieces in ("train", "heldout") else load_pieces(pieces, size_mm=piece_size_mm)
+    return pieces if pieces in ("train", "heldout", "complex") else load_pieces(pieces, size_mm=piece_size_mm)
 
 
 @contextmanager

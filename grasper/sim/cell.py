@@ -69,7 +69,7 @@ class Workcell:
         """
         Args:
             seed: the workcell (calibration errors, friction of each piece).
-            pieces: ``"train"``, ``"heldout"`` or a sequence of pieces to draw scenes from.
+            pieces: ``"train"``, ``"heldout"``, ``"complex"`` or a sequence of pieces to draw scenes from.
             clutter: ``"none"``, ``"low"`` or ``"high"`` (grasper.sim.scene.CLUTTER).
             trial: index of the first trial (scene and per-move noise streams).
             uncertainty: arm error magnitudes; ``grasper.sim.uncertainty.NONE`` for a perfect arm.

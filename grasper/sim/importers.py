@@ -30,7 +30,7 @@ import numpy.typing as npt
 
 from grasper.sim.errors import PieceRejectedError
 from grasper.sim.pieces import PieceShape, scale_to_size
-from grasper.sim.shapes import piece_set
+from grasper.sim.shapes import PIECE_SETS, piece_set
 
 __all__ = ["DEFAULT_SIZE_MM", "piece_from_png", "piece_from_json", "load_piece_dir", "load_pieces",
            "silhouette_outline", "silhouette_problems"]
@@ -209,7 +209,7 @@ def load_piece_dir(folder: str | Path, size_mm: float = DEFAULT_SIZE_MM) -> tupl
 
 
 def load_pieces(spec: str | Path, size_mm: float = DEFAULT_SIZE_MM) -> tuple[PieceShape, ...]:
-    """``"train"``, ``"heldout"`` or a folder of PNG/JSON pieces (the CLI's ``--pieces``)."""
-    if str(spec) in ("train", "heldout"):
+    """``"train"``, ``"heldout"``, ``"complex"`` or a folder of PNG/JSON pieces (the CLI's ``--pieces``)."""
+    if str(spec) in PIECE_SETS:
         return piece_set(str(spec))
     return load_piece_dir(spec, size_mm)

@@ -8,7 +8,9 @@ that its longest side is drawn uniformly from ``SIZE_RANGE_MM`` (inside the 25-8
 library range, and narrow enough that every piece also leaves room to open around it).
 
 The training set and the held-out set use the same kinds with different seeds, so the
-held-out pieces are new shapes of familiar families.
+held-out pieces are new shapes of familiar families.  The ``complex`` set
+(:mod:`grasper.sim.complex_shapes`: thin limbs, deep concavities, spirals, near-touching
+parts) is of kinds neither of them has.
 """
 
 from __future__ import annotations
@@ -22,14 +24,16 @@ import shapely
 from shapely import affinity
 from shapely.geometry import Point, Polygon, box
 
+from grasper.sim.complex_shapes import complex_set
 from grasper.sim.pieces import PieceShape, scale_to_size
 
-__all__ = ["KINDS", "SIZE_RANGE_MM", "generate_piece", "training_set", "heldout_set", "piece_set"]
+__all__ = ["KINDS", "PIECE_SETS", "SIZE_RANGE_MM", "generate_piece", "training_set", "heldout_set", "piece_set"]
 
 SIZE_RANGE_MM = (32.0, 72.0)  # longest side of a procedural piece
 TRAIN_SEED = 1001  # seeds of the two named sets
 HELDOUT_SEED = 2002
 SET_SIZE = 14  # pieces per named set
+PIECE_SETS = ("train", "heldout", "complex")  # the named sets
 Rng = np.random.Generator
 Array = npt.NDArray[np.float64]
 
@@ -187,9 +191,11 @@ def heldout_set() -> tuple[PieceShape, ...]:
 
 
 def piece_set(name: str) -> tuple[PieceShape, ...]:
-    """``"train"`` or ``"heldout"``."""
+    """``"train"``, ``"heldout"`` or ``"complex"``."""
     if name == "train":
         return training_set()
     if name == "heldout":
         return heldout_set()
-    raise ValueError(f"`name` must be 'train' or 'heldout', got {name!r}")
+    if name == "complex":
+        return complex_set()
+    raise ValueError(f"`name` must be 'train', 'heldout' or 'complex', got {name!r}")
