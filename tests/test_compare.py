@@ -5,8 +5,15 @@ from __future__ import annotations
 
 import pytest
 
-from grasper.compare import (FIXED, LEARNING, CompareConfig, cells_for, format_table, paired_rows,
-                             summarize_rows)
+from grasper.compare import (
+    FIXED,
+    LEARNING,
+    CompareConfig,
+    cells_for,
+    format_table,
+    paired_rows,
+    summarize_rows,
+)
 from grasper.stats import wilson_interval
 
 
