@@ -15,6 +15,7 @@ __all__ = [
     "SimError",
     "TheoryError",
     "PlanningError",
+    "GeometryError",
     "LearnedSaveError",
     "RunAbortedError",
 ]
@@ -67,6 +68,12 @@ class LearnedSaveError(TheoryError):
 
 class PlanningError(GrasperError):
     """No plan exists for the request; the message gives the reason."""
+
+
+class GeometryError(PlanningError):
+    """The planner's geometry (``grasper/geometry.py``) was given input it cannot compute on
+    (an invalid polygon, a non-finite number): no plan can be made, and the message says why.
+    Prolog's planning turns it into a refusal with that reason (``prolog/bridge.pl``)."""
 
 
 class RunAbortedError(GrasperError):

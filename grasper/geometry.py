@@ -9,6 +9,12 @@ qualitative influences; nothing here knows about qualitative reasoning.
 Grasp frame: origin at the grasp point ``(x, y)``; ``u`` along the closing axis at
 ``angle_deg`` (counter-clockwise from the table x axis), ``v`` along the faces
 (``u`` turned +90 deg).  A finger pad covers the band ``|v| <= band_mm / 2``.
+
+Inputs are checked where each function is entered: vertices must be 3 or more finite
+(x, y) pairs forming a valid (simple) polygon, face_pairs' counter-clockwise without a
+zero-length face, and numbers finite (a band positive).  Anything else raises
+:class:`~grasper.errors.GeometryError` (a ``PlanningError``) saying what is wrong, and so
+does any GEOS error inside; Prolog's planning turns it into a refusal with that reason.
 """
 
 from __future__ import annotations
@@ -21,7 +27,10 @@ from math import cos, pi, sin
 import numpy as np
 import numpy.typing as npt
 import shapely
+from shapely.errors import GEOSException
 from shapely.geometry import LineString, Polygon, box
+
+from grasper.errors import GeometryError
 
 __all__ = [
     "NO_NEIGHBOUR_MM",
@@ -59,8 +68,44 @@ def _in_grasp_frame(polygons: Sequence[Polygon], x: float, y: float, angle_deg: 
                              lambda c: _to_grasp_frame(c, x, y, angle_deg))
 
 
-def _polygon(vertices: Vertices) -> Polygon:
-    return Polygon([(float(px), float(py)) for px, py in vertices])
+def _number(name: str, value: object) -> float:
+    """`value` as a finite float, else GeometryError naming it."""
+    try:
+        f = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise GeometryError(f"`{name}` must be a number, got {value!r}") from None
+    if not math.isfinite(f):
+        raise GeometryError(f"`{name}` must be finite, got {value!r}")
+    return f
+
+
+def _points(vertices: Vertices, what: str) -> list[tuple[float, float]]:
+    """The vertices as 3 or more finite (x, y) floats, else GeometryError saying why."""
+    try:
+        pts = [(float(px), float(py)) for px, py in vertices]
+    except (TypeError, ValueError):
+        raise GeometryError(f"{what}: vertices must be (x, y) number pairs, got {str(vertices)[:80]}") from None
+    if len(pts) < 3:
+        raise GeometryError(f"{what}: a polygon needs 3 or more vertices, got {len(pts)}")
+    if not all(math.isfinite(c) for p in pts for c in p):
+        raise GeometryError(f"{what}: a vertex is not finite")
+    return pts
+
+
+def _polygon(vertices: Vertices, what: str = "the object") -> Polygon:
+    """A valid polygon of the vertices, else GeometryError (GEOS gives wrong answers or
+    raises on invalid ones)."""
+    poly = Polygon(_points(vertices, what))
+    if not poly.is_valid:
+        raise GeometryError(f"{what} is not a simple polygon: {shapely.is_valid_reason(poly)}")
+    return poly
+
+
+def _band_mm(band_mm: object) -> float:
+    band = _number("band_mm", band_mm)
+    if band <= 0.0:
+        raise GeometryError(f"`band_mm` must be positive, got {band_mm!r}")
+    return band
 
 
 @lru_cache(maxsize=8)
@@ -83,8 +128,20 @@ def min_span(
     (5.0, 5.0)
     >>> min_span([(100, 100), (110, 100), (110, 110)], 0, 0, 0, 20)
     (0.0, 0.0)
+    >>> min_span([(0, 0), (10, 10), (10, 0), (0, 10)], 0, 0, 0, 20)
+    Traceback (most recent call last):
+    grasper.errors.GeometryError: min_span: the object is not a simple polygon: Self-intersection[5 5]
+
+    Raises:
+        GeometryError: the input is not as the module doc says, or GEOS failed on it.
     """
-    clipped = shapely.intersection(_in_grasp_frame([_polygon(vertices)], x, y, angle_deg)[0], _band(band_mm))
+    poly = _polygon(vertices, "min_span: the object")
+    x, y, angle_deg = _number("x", x), _number("y", y), _number("angle_deg", angle_deg)
+    band_mm = _band_mm(band_mm)
+    try:
+        clipped = shapely.intersection(_in_grasp_frame([poly], x, y, angle_deg)[0], _band(band_mm))
+    except GEOSException as err:
+        raise GeometryError(f"min_span: GEOS failed on the object: {err}") from err
     if clipped.is_empty:
         return (0.0, 0.0)
     minu, _, maxu, _ = clipped.bounds
@@ -103,14 +160,23 @@ def closest_distance(
     1000000.0
     >>> closest_distance([], 0, 0, 0, 20)
     1000000.0
+
+    Raises:
+        GeometryError: the input is not as the module doc says, or GEOS failed on it.
     """
-    if not others:
+    polygons = [_polygon(v, f"closest_distance: neighbour {k + 1} of {len(others)}")
+                for k, v in enumerate(others)]
+    x, y, angle_deg = _number("x", x), _number("y", y), _number("angle_deg", angle_deg)
+    band_mm = _band_mm(band_mm)
+    if not polygons:
         return round(NO_NEIGHBOUR_MM, 6)
     axis = LineString([(0.0, -band_mm / 2.0), (0.0, band_mm / 2.0)])
-    clipped = shapely.intersection(_in_grasp_frame([_polygon(v) for v in others], x, y, angle_deg),
-                                   _band(band_mm))
-    hits = clipped[~shapely.is_empty(clipped)]
-    best = min([NO_NEIGHBOUR_MM, *(float(d) for d in shapely.distance(hits, axis))])
+    try:
+        clipped = shapely.intersection(_in_grasp_frame(polygons, x, y, angle_deg), _band(band_mm))
+        hits = clipped[~shapely.is_empty(clipped)]
+        best = min([NO_NEIGHBOUR_MM, *(float(d) for d in shapely.distance(hits, axis))])
+    except GEOSException as err:
+        raise GeometryError(f"closest_distance: GEOS failed on the neighbours: {err}") from err
     return round(best, 6)
 
 
@@ -134,9 +200,19 @@ def face_pairs(vertices: Vertices) -> list[tuple[int, int, float, float, float, 
     (1, 3, 0.0, 40.0, 20.0)
     >>> [p[:3] for p in face_pairs([(0, 0), (10, 0), (0, 10)])]  # legs at 90 deg: no pair
     [(1, 2, 45.0), (2, 3, 45.0)]
+
+    Raises:
+        GeometryError: the input is not as the module doc says (clockwise, a zero-length
+            face, not a simple polygon).
     """
+    poly = _polygon(vertices, "face_pairs: the object")
+    if not poly.exterior.is_ccw:
+        raise GeometryError("face_pairs: the object's vertices are clockwise (CCW expected)")
     pts = [(float(px), float(py)) for px, py in vertices]
     n = len(pts)
+    for k in range(n):
+        if pts[k] == pts[(k + 1) % n]:
+            raise GeometryError(f"face_pairs: the object's face {k + 1} has zero length at {pts[k]}")
     faces = [(pts[k], pts[(k + 1) % n]) for k in range(n)]
     normals = [_unit(b[1] - a[1], a[0] - b[0]) for a, b in faces]
     out = []
@@ -183,8 +259,13 @@ def polygon_problem(vertices: Vertices) -> str:
     'clockwise'
     >>> polygon_problem([(0, 0), (10, 10), (10, 0), (0, 10)])
     'self-intersecting'
+    >>> polygon_problem([(0, 0), (1, 1)])
+    'a polygon needs 3 or more vertices, got 2'
     """
-    poly = Polygon([(float(px), float(py)) for px, py in vertices])
+    try:
+        poly = Polygon(_points(vertices, "polygon_problem"))
+    except GeometryError as err:
+        return str(err).removeprefix("polygon_problem: ")
     if not poly.is_valid:
         return "self-intersecting"
     if poly.area <= 0.0:

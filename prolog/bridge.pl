@@ -16,6 +16,7 @@
 :- use_module(library(error),
               [must_be/2, existence_error/2, permission_error/3, type_error/2]).
 :- use_module(library(apply), [maplist/3]).
+:- use_module(library(janus), [py_call/2]).
 :- use_module(library(lists), [member/2, nth0/3]).
 :- use_module(grasper_prolog(scene), [scene_assert/3, gripper/1]).
 :- use_module(grasper_prolog(ebg), [proof_size/3]).
@@ -36,7 +37,10 @@ sends lists, numbers and atoms through janus input bindings and receives
 dicts (`py{...}`), lists, numbers and strings; no compound term crosses.
 Identifiers cross as atoms, text as strings.  Errors are ISO error terms;
 `existence_error(grasp, Target)` means no plan exists (PlanningError on the
-Python side), everything else is a theory error.
+Python side), everything else is a theory error.  A scene the geometry
+cannot compute on (grasper/geometry.py raises GeometryError, or an object's
+polygon is not a simple CCW one) is a refusal too: the same existence error
+with the reason as its context message, `context(Pred, Why)`.
 */
 
 theory_(grasper_domain).
@@ -78,12 +82,18 @@ load_domain_(File) :-
 %
 %   Objects is a list of `[Name, Vertices]`, Vertices a list of `[X, Y]`;
 %   Gripper is `[Name, OpeningMM, MaxMM, ParallelWidthMM, PerpWidthMM]`.
+%
+%   @error existence_error(grasp, Target), with the reason as the context
+%          message, if an object's polygon is not a simple CCW one.
 
 kb_assert_scene(Objects, Target, Gripper) :-
     must_be(list, Objects),
     maplist(object_term_, Objects, Terms),
     (   Gripper = [G, O, M, P, Q] -> true ; type_error(gripper_spec, Gripper) ),
-    scene_assert(Terms, Target, gripper(G, O, M, P, Q)).
+    catch(scene_assert(Terms, Target, gripper(G, O, M, P, Q)),
+          error(domain_error(simple_ccw_polygon, Name-Problem), _),
+          refused_(Target, kb_assert_scene/3,
+                   "~w's polygon is not a simple CCW one: ~w", [Name, Problem])).
 
 object_term_([Name, Vs], object(Name, Vs)) :- !.
 object_term_(X, _) :- type_error(object_spec, X).
@@ -120,12 +130,24 @@ kb_plan_chosen(Target, py{plan_id: Id, target: Target,
     theory_(T),
     (   gripper(G) -> true ; existence_error(gripper, scene) ),
     statistics(inferences, I0),
-    (   plan_goal(T, grasp_object(G, Target), Id, Stored)
+    (   catch(plan_goal(T, grasp_object(G, Target), Id, Stored),
+              error(python_error('GeometryError', Value), _),
+              geometry_refusal_(Target, Value))
     ->  statistics(inferences, I1), I is I1 - I0,
         plan_parameter_values(Id, PVs),
         params_dict_(PVs, Params)
     ;   existence_error(grasp, Target)
     ).
+
+% The geometry could not compute on the scene (grasper.geometry raised
+% GeometryError, a PlanningError): a refusal with its message as the reason.
+geometry_refusal_(Target, Value) :-
+    catch(py_call(str(Value), Why), _, Why = "invalid input"),
+    refused_(Target, kb_plan_chosen/2, "the geometry refused the scene: ~w", [Why]).
+
+refused_(Target, Pred, Format, Args) :-
+    format(string(Why), Format, Args),
+    throw(error(existence_error(grasp, Target), context(Pred, Why))).
 
 %!  kb_plan_operators(+PlanId, -Operators:list) is det.
 %

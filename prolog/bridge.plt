@@ -44,6 +44,28 @@ test(no_grasp_is_an_existence_error_of_a_grasp,
                     [g, 10, 90, 20, 8]),
     catch(kb_plan(o1, _), E, (open_, throw(E))).
 
+test(an_object_that_is_not_a_simple_polygon_is_a_refusal_with_the_reason,
+     [error(existence_error(grasp, o1),
+            context(kb_assert_scene/3,
+                    "o2's polygon is not a simple CCW one: self-intersecting"))]) :-
+    catch(kb_assert_scene([[o1, [[310, -12], [350, -12], [350, 12], [310, 12]]],
+                           [o2, [[360, -5], [380, 5], [380, -5], [360, 5]]]], o1,
+                          [g, 10, 90, 20, 8]),
+          E, (open_, throw(E))).
+
+test(a_geometry_refusal_reads_as_the_reason) :-
+    message_to_codes_(error(existence_error(grasp, o1),
+                            context(kb_plan_chosen/2, "the geometry refused the scene: x")),
+                      Text),
+    assertion(Text == "No grasp exists for o1 in the current scene: the geometry refused the scene: x"),
+    message_to_codes_(error(existence_error(grasp, o1), _), Plain),
+    assertion(Plain == "No grasp exists for o1 in the current scene").
+
+message_to_codes_(Term, Text) :-
+    once(phrase(prolog:message(Term), Lines)),
+    with_output_to(string(Text0), print_message_lines(current_output, '', Lines)),
+    split_string(Text0, "", "\n", [Text]).
+
 test(malformed_gripper_is_a_type_error, [error(type_error(gripper_spec, [g]))]) :-
     kb_assert_scene([[o1, [[0, 0], [2, 0], [2, 1]]]], o1, [g]).
 

@@ -127,14 +127,16 @@ def test_corrupt_learned_file_is_a_theory_error_and_kept(tmp_path: Path) -> None
 
 
 @pytest.mark.parametrize(
-    ("vertices", "message"),
+    ("vertices", "error", "message"),
     [
-        (((0.0, 0.0), (1.0, 0.0)), "polygon_with_3_or_more_vertices"),
-        (((0.0, 0.0), (0.0, 10.0), (10.0, 0.0)), "clockwise"),
+        (((0.0, 0.0), (1.0, 0.0)), TheoryError, "polygon_with_3_or_more_vertices"),
+        # a polygon the geometry cannot take is a refusal with the reason (issue 16)
+        (((0.0, 0.0), (0.0, 10.0), (10.0, 0.0)), PlanningError,
+         "No grasp exists for o1 in the current scene: o1's polygon is not a simple CCW one: clockwise"),
     ],
 )
-def test_malformed_scene_is_a_theory_error(kb: KnowledgeBase, vertices: tuple, message: str) -> None:
-    with pytest.raises(TheoryError, match=message):
+def test_malformed_scene_is_refused(kb: KnowledgeBase, vertices: tuple, error: type, message: str) -> None:
+    with pytest.raises(error, match=message):
         kb.assert_scene([Obj("o1", vertices)], "o1", 10.0)
     assert kb.plan("o1").target == "o1"  # the previous scene is intact
 

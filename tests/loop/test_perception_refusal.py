@@ -47,3 +47,29 @@ def test_a_refused_object_makes_the_trial_a_refusal_with_the_reason(
     assert second.refused is None and second.params, "the next scene is planned as usual"
     doc = json.loads((tmp_path / "run.json").read_text())
     assert doc["summary"]["refusals"] == 1 and doc["summary"]["errors"] == 0
+
+
+@pytest.mark.parametrize("method", ["grasper", "montecarlo", "guaranteed", "tabular"])
+def test_a_geometry_error_makes_the_trial_a_refusal_with_the_reason(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, method: str) -> None:
+    import grasper.geometry as geometry
+    from grasper.errors import GeometryError
+
+    real, calls = geometry.face_pairs, [0]
+    why = "face_pairs: the object is not a simple polygon: Self-intersection[1 2] (injected)"
+
+    def face_pairs(vertices: Any) -> Any:
+        calls[0] += 1
+        if calls[0] == 1:
+            raise GeometryError(why)
+        return real(vertices)
+
+    monkeypatch.setattr(geometry, "face_pairs", face_pairs)
+    kb = tmp_path / "kb"
+    kb.mkdir()
+    cfg = RunConfig(trials=2, seed=3, kb_dir=kb, fresh=True, clutter="low", progress=False, learn=False,
+                    method=method)
+    first, second = run_trials(cfg).records
+    assert first.error is None and first.refused is not None and why in first.refused
+    assert first.outcome == "refused (the planner found no acceptable grasp)"
+    assert second.error is None and why not in (second.refused or ""), "the next scene is planned as usual"
