@@ -7,7 +7,10 @@ workcell seeds, with 95 % intervals.
 * **low clutter, training pieces** (the targets of issue 9): learning vs fixed vs the
   design.md section 5 baselines (guaranteed, montecarlo, tabular), then the transfer
   rows: each learned KB with learning off on the held-out pieces vs the initial KB;
-* **high clutter, training pieces**: learning vs fixed (the neighbour trade-off);
+* **high clutter, training pieces**: learning vs fixed vs the baselines (the neighbour
+  trade-off), then the transfer rows on the **complex pieces** (issue 16: thin limbs, deep
+  concavities, spirals, near-touching parts): each learned KB with learning off vs the
+  initial KB, and the baselines, in high clutter;
 * per-trial timings of the learning runs (capture, perception, explanation, execution,
   tuning, rest; median and p95) and the component figures (physics, serial traffic,
   perception, reasoning).
@@ -71,7 +74,8 @@ def bench_configs(*, quick: bool, seeds: tuple[int, ...], workers: int = 0) -> d
         "low clutter": CompareConfig(seeds=seeds, trials=n, clutter=("low",), pieces=("train",), transfer="heldout",
                                      transfer_trials=n_transfer, baselines=baselines, workers=workers),
         "high clutter": CompareConfig(seeds=seeds, trials=n_clutter, clutter=("high",), pieces=("train",),
-                                      transfer=None, workers=workers),
+                                      transfer="complex", transfer_trials=n_clutter, baselines=baselines,
+                                      workers=workers),
     }
 
 
