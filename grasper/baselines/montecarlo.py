@@ -53,12 +53,17 @@ def _sigma_mm(obj: ObjectFacts) -> float:
 def candidate_openings(
     cand: FaceCandidate, target: ObjectFacts, neighbours: Sequence[ObjectFacts], k: int = _N_OPENINGS
 ) -> list[float]:
-    """``k`` openings (mm) from the sensed minimum to the largest allowed for ``cand``."""
+    """``k`` openings (mm) from the sensed minimum to the largest allowed for ``cand``.
+
+    None if the sensed minimum is wider than the gripper opens: the pair cannot be grasped.
+    """
     band, pad = workcell.PAD_WIDTH_MM, workcell.PAD_THICKNESS_MM
     low = 2.0 * max(geometry.min_span(target.vertices_mm, cand.x_mm, cand.y_mm, cand.grasp_angle_deg, band))
     dist = geometry.closest_distance([o.vertices_mm for o in neighbours], cand.x_mm, cand.y_mm,
                                      cand.grasp_angle_deg, band)
     high = min(workcell.GRIPPER_MAX_OPENING_MM, 2.0 * (dist - pad))
+    if low > workcell.GRIPPER_MAX_OPENING_MM:
+        return []
     if high <= low:
         return [low]
     return [float(w) for w in np.linspace(low, high, k)]

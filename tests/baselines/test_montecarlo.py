@@ -58,3 +58,20 @@ def test_same_seed_same_plan_and_refusal_when_nothing_passes() -> None:
     assert a.params == b.params
     with pytest.raises(PlanningError, match="no sampled world"):
         MonteCarloBaseline(seed=4).plan(scene, "o1", 10.0)
+
+
+def test_no_candidate_opening_wider_than_the_gripper() -> None:
+    """A face pair whose sensed span exceeds the gripper's opening yields no opening at all
+    (the tabular baseline once commanded 114 mm and the arm refused it)."""
+    import numpy as np
+
+    from grasper.baselines.montecarlo import candidate_openings
+    from grasper.baselines.plan import face_candidates
+    from grasper.perception import ObjectFacts
+    from grasper.workcell import GRIPPER_MAX_OPENING_MM
+
+    long_bar = ((300.0, 0.0), (420.0, 0.0), (420.0, 20.0), (300.0, 20.0))
+    obj = ObjectFacts(name="o1", vertices_mm=long_bar, contour_mm=np.array(long_bar), hausdorff_mm=0.0, n=4)
+    widths = [w for cand in face_candidates(obj) for w in candidate_openings(cand, obj, [])]
+    assert widths, "the bar's narrow side fits the gripper"
+    assert max(widths) <= GRIPPER_MAX_OPENING_MM
