@@ -27,6 +27,7 @@ import math
 import multiprocessing as mp
 import os
 import queue
+import re
 import sys
 import tempfile
 import threading
@@ -256,6 +257,18 @@ def run_compare(cfg: CompareConfig) -> dict[str, Any]:
 
 # -- summaries ----------------------------------------------------------------------------------
 
+_NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:e-?\d+)?")
+
+
+def failure_mode(expectation: str) -> str:
+    """The violated expectation with its numbers abstracted: one failure mode per monitor.
+
+    >>> failure_mode("|opening - 18.49| =< 4.0")
+    '|opening - #| =< #'
+    """
+    return _NUMBER.sub("#", expectation)
+
+
 def _row_key(r: dict[str, Any]) -> tuple[str, str]:
     return r["group"], r["row"]
 
@@ -275,11 +288,11 @@ def summarize_rows(results: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
         halves = [(r["trials"][: len(r["trials"]) // 2], r["trials"][len(r["trials"]) // 2:]) for r in runs]
         first = [t for h in halves for t in h[0]]
         last = [t for h in halves for t in h[1]]
-        by_exp = Counter(t["violation"] for t in trials if t["violation"] is not None)
+        by_exp = Counter(failure_mode(t["violation"]) for t in trials if t["violation"] is not None)
         by_outcome = Counter(t["outcome"] for t in trials if not t["success"])
         worst = {}
         for r in runs:
-            for exp, c in Counter(t["violation"] for t in r["trials"] if t["violation"]).items():
+            for exp, c in Counter(failure_mode(t["violation"]) for t in r["trials"] if t["violation"]).items():
                 worst[exp] = max(worst.get(exp, 0), c)
         to90 = [trials_to_rolling([t["success"] for t in r["trials"]]) for r in runs]
         plan_ms = sorted(t["plan_ms"] for t in trials if t.get("plan_ms") is not None)
@@ -385,7 +398,7 @@ def format_table(doc: dict[str, Any]) -> str:
         lines.append("")
     lines += ["columns: success pooled over seeds; to 90% = trials to a rolling 90% over 10 trials (median over",
               "  the seeds that reached it); viol. = violated expectations; max/exp = most violations of one",
-              "  expectation in one run; prefs, tunings = per run (mean); unexpl. = violations nothing explained", ""]
+              "  failure mode (expectation, numbers as #) in one run; prefs, tunings = per run (mean); unexpl. = violations nothing explained", ""]
     for f in doc.get("failed_cells", []):
         lines.append(f"FAILED CELL (not in the rows): seed {f['seed']} {', '.join(f['rows'])} after "
                      f"{f['attempts']} attempts: {f['error']}")

@@ -35,7 +35,7 @@ def test_rows_pool_seeds_and_pairs_are_per_seed() -> None:
     learn = rows[LEARNING]
     assert (learn["trials"], learn["successes"]) == (20, 17)
     assert learn["wilson95"] == list(wilson_interval(17, 20))
-    assert learn["max_violations_of_one_expectation_per_run"] == {"force(zed) < 30": 2}
+    assert learn["max_violations_of_one_expectation_per_run"] == {"force(zed) < #": 2}
     assert learn["tunings"] == [1, 2] and learn["preferences_learned"] == [1, 2]
     assert rows[FIXED]["trials_to_rolling_90"] == [None, None]
     (pair,) = paired_rows(runs)
