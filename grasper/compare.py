@@ -445,7 +445,7 @@ def plot_curves(doc: dict[str, Any], path: Path, window: int = 10) -> Path:
         ax.set_ylabel(f"success, last {window} trials")
         ax.set_title(g)
         ax.grid(alpha=0.3)
-        ax.legend(loc="lower right", fontsize=7)
+        ax.legend(loc="best", fontsize=7, framealpha=0.8)
     fig.suptitle("GRASPER paired evaluation: same seeded scenes, pooled over seeds (95% Wilson bands)",
                  fontsize=9)
     fig.tight_layout()
