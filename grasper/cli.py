@@ -1,4 +1,4 @@
-"""The `grasper` command line: trials, explain, repl, emulator, bench, demo.
+"""The `grasper` command line: trials, explain, repl, emulator, compare, sweep, bench, demo.
 
 Every subcommand has `--help`.  Heavy modules are imported only by the subcommand that
 needs them, so `grasper --help` is instant.
@@ -105,6 +105,30 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the comparison document (default %(default)s); the plot is written beside it as .png")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
+    p = sub.add_parser("sweep", help="a grid of cells (seeds x clutter x pieces x methods) as Ray tasks, paired",
+                       description="Run every cell of the grid (one `grasper trials` run from a fresh KB each: "
+                       "workcell seed x clutter level x piece set x method) as a Ray task in a fresh worker "
+                       "process, on a local Ray started here or on an existing cluster (--address). Writes one "
+                       "JSON document with a `cells` list, prints the paired table and plots the learning curves.")
+    p.add_argument("--seeds", type=T.seed_list, default=(1, 2, 3, 4, 5), metavar="S,S,...",
+                   help="workcell seeds (default 1,2,3,4,5)")
+    p.add_argument("--trials", type=T.count, default=60, metavar="N", help="trials a cell (default %(default)s)")
+    p.add_argument("--clutter", type=T.choice_list(T.CLUTTER), default=("low",), metavar="LEVEL,...",
+                   help="clutter levels: none, low, high (default low)")
+    p.add_argument("--pieces", type=T.piece_sets, default=("train",), metavar="SET,...",
+                   help="piece sets: train, heldout, complex or a folder (default train)")
+    p.add_argument("--methods", type=T.choice_list(T.SWEEP_METHODS), default=("grasper", "fixed"),
+                   metavar="NAME,...", help="grasper (learning), fixed (--no-learn from the initial KB), "
+                   "guaranteed, montecarlo, tabular (default grasper,fixed)")
+    p.add_argument("--piece-size", type=T.piece_size_mm, default=60.0, metavar="MM", help="longest side of imported pieces")
+    p.add_argument("--workers", type=T.workers, default=0, metavar="N",
+                   help="CPUs of the local Ray (default: one per core); with --address, tasks in flight (default: no cap)")
+    p.add_argument("--address", type=T.ray_address, metavar="ADDR",
+                   help="an existing Ray cluster, from one of its nodes (auto or HOST:6379); default: start Ray here")
+    p.add_argument("--json", type=T.output_file, default=RECORDINGS / "sweep.json", metavar="FILE",
+                   help="the merged document (default %(default)s); the plot is written beside it as .png")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
     p = sub.add_parser("bench", help="timings and learning figures against the baselines")
     p.add_argument("--quick", action="store_true", help="2 seeds, fewer trials, no baselines (a smoke run)")
     p.add_argument("--json", type=T.output_file, default=RECORDINGS / "bench.json", metavar="FILE")
@@ -137,7 +161,7 @@ def _check(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
     for name in ("json", "rerun"):
         path = getattr(args, name, None)
         kb = getattr(args, "kb", DEFAULT_KB)
-        if path is not None and args.command in ("trials", "demo", "compare", "bench"):
+        if path is not None and args.command in ("trials", "demo", "compare", "sweep", "bench"):
             try:
                 from grasper.paths import check_output_path
 

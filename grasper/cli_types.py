@@ -19,8 +19,8 @@ from pathlib import Path
 from grasper.paths import file_kind
 
 __all__ = ["count", "seed", "index", "workers", "piece_size_mm", "folder", "pieces", "kb_folder",
-           "output_file", "json_file", "port", "seed_list", "choice_list", "piece_sets",
-           "MAX_TRIALS", "MIN_PIECE_MM", "MAX_PIECE_MM", "CLUTTER", "BASELINES"]
+           "output_file", "json_file", "port", "ray_address", "seed_list", "choice_list", "piece_sets",
+           "MAX_TRIALS", "MIN_PIECE_MM", "MAX_PIECE_MM", "CLUTTER", "BASELINES", "SWEEP_METHODS"]
 
 MAX_TRIALS = 100_000  # trials of one run (a 60-trial run takes about a minute)
 MAX_SEED = 2**31 - 1  # seeds go to numpy and MuJoCo
@@ -29,6 +29,7 @@ MIN_PIECE_MM = 10.0  # smallest longest side of an imported piece (the pads are 
 MAX_PIECE_MM = 150.0  # largest; a piece must still fit the 90 mm gripper across
 CLUTTER = ("none", "low", "high")
 BASELINES = ("guaranteed", "montecarlo", "tabular")
+SWEEP_METHODS = ("grasper", "fixed") + BASELINES  # `grasper sweep --methods`
 
 
 def _error(message: str) -> argparse.ArgumentTypeError:
@@ -134,6 +135,13 @@ def port(text: str) -> str:
     if text.strip() == "":
         raise _error("expected a serial device or a pyserial URL, got an empty one")
     return text
+
+
+def ray_address(text: str) -> str:
+    """A Ray cluster's address (``auto``, ``HOST:PORT`` or a ``ray://`` one), not empty."""
+    if text.strip() == "":
+        raise _error("expected a Ray address (auto or HOST:6379), got an empty one")
+    return text.strip()
 
 
 def seed_list(text: str) -> tuple[int, ...]:

@@ -10,7 +10,7 @@ from typing import Any
 
 from grasper.errors import GrasperError, RunAbortedError
 
-__all__ = ["trials", "demo", "explain", "repl", "compare", "bench", "closing_table"]
+__all__ = ["trials", "demo", "explain", "repl", "compare", "sweep", "bench", "closing_table"]
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 
@@ -190,6 +190,28 @@ def compare(args: argparse.Namespace) -> int:
     path = write_json(doc, args.json)
     print(f"\nJSON: {path}\nplot: {plot_curves(doc, path.with_suffix('.png'))}")
     return 0
+
+
+def sweep(args: argparse.Namespace) -> int:
+    """`grasper sweep`: the grid as Ray tasks; the merged JSON, the paired table and the plot."""
+    from grasper.compare import format_table, plot_curves, write_json
+    from grasper.sweep import SweepConfig, run_sweep, table_doc
+
+    try:
+        cfg = SweepConfig(seeds=tuple(args.seeds), trials=args.trials, clutter=tuple(args.clutter),
+                          pieces=tuple(args.pieces), methods=tuple(args.methods), piece_size_mm=args.piece_size,
+                          workers=args.workers, address=args.address, progress=not args.no_progress)
+        doc = run_sweep(cfg)
+    except (GrasperError, ValueError, OSError, ConnectionError) as err:
+        print(f"grasper: {err}", file=sys.stderr)
+        return 2
+    view = table_doc(doc)
+    print(format_table(view))
+    t = doc["timing"]
+    print(f"\n{len(doc['cells'])} cells in {t['wall_s']:.1f} s (Ray ready in {t['ray_start_s']:.1f} s)")
+    path = write_json(doc, args.json)
+    print(f"JSON: {path}\nplot: {plot_curves(view, path.with_suffix('.png'))}")
+    return 1 if doc["failed_cells"] else 0
 
 
 def bench(args: argparse.Namespace) -> int:

@@ -84,6 +84,7 @@ RUNNER_MODULES = {
     "grasper.rtx.bench",
     "grasper.rtx.latency",      # starts `grasper emulator`, a client of it
     "grasper.stats",            # statistics of paired evaluations (bench, compare)
+    "grasper.sweep",            # `grasper sweep`: the grid as Ray tasks
 }
 RUNNER_PACKAGES = (SIM, "grasper.baselines", "grasper.viz", "grasper.rtx.emulator")
 
