@@ -11,6 +11,7 @@ __all__ = [
     "PerceptionError",
     "ArmError",
     "SerialTimeoutError",
+    "LineLostError",
     "ProtocolError",
     "SimError",
     "TheoryError",
@@ -42,6 +43,12 @@ class ArmError(GrasperError):
 
 class SerialTimeoutError(ArmError):
     """No (complete) reply arrived on the serial line in time."""
+
+    ends_run = True
+
+
+class LineLostError(ArmError):
+    """The serial port itself failed (unplugged, closed, an I/O error): no more trials."""
 
     ends_run = True
 

@@ -240,9 +240,18 @@ def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any
         timings["physics"] = 1000.0 * (float(rig.physics_s() or 0.0) - physics0)
     record.timings_ms = timings
     if recorder is not None and kb is not None and plan is not None:
-        log_trial(recorder, record, image=image, calibration=calibration, objects=seen.objects,
-                  plan=plan, execution=execution, refinement=refinement, kb=kb)
+        _safely(f"trial {index}: the rerun view", log_trial, recorder, record, image=image,
+                calibration=calibration, objects=seen.objects, plan=plan, execution=execution,
+                refinement=refinement, kb=kb)
     return record
+
+
+def _safely(what: str, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> None:
+    """Call a reporting function; its failure is logged and never turns a scored trial into an error."""
+    try:
+        fn(*args, **kwargs)
+    except Exception as err:  # noqa: BLE001 - reporting only: the trial's record stands
+        logger.warning("%s could not be written: %s: %s", what, type(err).__name__, err)
 
 
 def guarded_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any, rig: Rig,
@@ -349,8 +358,8 @@ def _run(cfg: RunConfig, kb: KnowledgeBase | None, on_trial: Callable[[TrialReco
                 records.append(record)
                 if recorder is not None:
                     rate = rolling_rate([r.success for r in records])[-1]
-                    recorder.log_outcome(index, record.success, rate,
-                                         f"trial {index} {record.piece}: {record.outcome}")
+                    _safely(f"trial {index}: the rerun outcome", recorder.log_outcome, index, record.success,
+                            rate, f"trial {index} {record.piece}: {record.outcome}")
                 if on_trial is not None:
                     on_trial(record)
                 progress.update(1)

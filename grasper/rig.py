@@ -46,7 +46,7 @@ import cv2
 import numpy as np
 
 from grasper.calibration import CameraCalibration
-from grasper.errors import GrasperError, PerceptionError
+from grasper.errors import PerceptionError
 from grasper.rtx.host.arm import RtxArm
 from grasper.workcell import GRIPPER_MAX_OPENING_MM, SAFE_HEIGHT_MM
 
@@ -173,11 +173,17 @@ class Rig:
         arm.close()
 
     def recover(self) -> None:
-        """After an error inside a trial: the rest state if the arm can get there."""
+        """After an error inside a trial: the rest state if the arm can get there.
+
+        Raises:
+            GrasperError: only one that ends runs (``ends_run``: the line is gone).
+        """
         try:
             self.to_rest()
-        except GrasperError as err:
-            logger.warning("could not bring the arm back to rest: %s", err)
+        except Exception as err:  # noqa: BLE001 - the trial's error is already recorded
+            if getattr(err, "ends_run", False):
+                raise
+            logger.warning("could not bring the arm back to rest: %s: %s", type(err).__name__, err)
 
 
 def _piece_pool(pieces: str, piece_size_mm: float) -> Any:

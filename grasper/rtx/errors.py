@@ -12,6 +12,7 @@ __all__ = [
     "GrasperError",
     "ArmError",
     "SerialTimeoutError",
+    "LineLostError",
     "ProtocolError",
     "JointLimitError",
     "ReachError",
@@ -20,7 +21,13 @@ __all__ = [
 ]
 
 try:  # pragma: no cover - depends on what the other helpers have landed
-    from grasper.errors import ArmError, GrasperError, ProtocolError, SerialTimeoutError
+    from grasper.errors import (
+        ArmError,
+        GrasperError,
+        LineLostError,
+        ProtocolError,
+        SerialTimeoutError,
+    )
 except ImportError:  # pragma: no cover
 
     class GrasperError(Exception):  # type: ignore[no-redef]
@@ -31,6 +38,11 @@ except ImportError:  # pragma: no cover
 
     class SerialTimeoutError(ArmError):  # type: ignore[no-redef]
         """The controller did not answer within the timeout, even after resyncing."""
+
+    class LineLostError(ArmError):  # type: ignore[no-redef]
+        """The serial port itself failed."""
+
+        ends_run = True
 
     class ProtocolError(ArmError):  # type: ignore[no-redef]
         """The controller's reply was malformed or unexpected, even after resyncing."""

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Literal, Protocol
 
-from grasper.rtx.errors import ArmError, ProtocolError, SerialTimeoutError
+from grasper.rtx.errors import ArmError, LineLostError, ProtocolError, SerialTimeoutError
 from grasper.rtx.protocol import (
     FRAME_S,
     Code,
@@ -148,7 +148,17 @@ class RtxLink:
 
     # -- raw exchange -------------------------------------------------------------------------
     def exchange(self, cmd: Command) -> Reply:
-        """Send one frame to whichever IP is selected and read its reply (no retries)."""
+        """Send one frame to whichever IP is selected and read its reply (no retries).
+
+        Raises:
+            LineLostError: the port itself failed (it ends the run: no retry can help).
+        """
+        try:
+            return self._exchange(cmd)
+        except OSError as err:  # pyserial's SerialException is an OSError
+            raise LineLostError(f"the serial line failed during {cmd.name}: {err}") from err
+
+    def _exchange(self, cmd: Command) -> Reply:
         frame = _frame(cmd)
         port, traffic = self.port, self.traffic
         spacing = self.config.spacing_s
