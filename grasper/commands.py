@@ -208,7 +208,9 @@ def sweep(args: argparse.Namespace) -> int:
     view = table_doc(doc)
     print(format_table(view))
     t = doc["timing"]
-    print(f"\n{len(doc['cells'])} cells in {t['wall_s']:.1f} s (Ray ready in {t['ray_start_s']:.1f} s)")
+    over = t["overhead_per_task_s"]
+    print(f"\n{len(doc['cells'])} cells in {t['wall_s']:.1f} s on {t['workers']} workers (Ray ready in "
+          f"{t['ray_start_s']:.1f} s" + (f", overhead {over:.1f} s a task)" if over is not None else ")"))
     path = write_json(doc, args.json)
     print(f"JSON: {path}\nplot: {plot_curves(view, path.with_suffix('.png'))}")
     return 1 if doc["failed_cells"] else 0

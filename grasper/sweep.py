@@ -183,10 +183,17 @@ def run_sweep(cfg: SweepConfig) -> dict[str, Any]:
     out = [done[i] for i in sorted(done)]
     cell_s = [c.pop("cell_s") for c in out]
     runs = compare_runs(out)
+    slots = cfg.workers or (os.cpu_count() or 1)
     return {"config": asdict(cfg), "cells": out, "rows": summarize_rows(runs), "paired": paired_rows(runs),
             "failed_cells": failed,
-            "timing": {"wall_s": wall_s, "ray_start_s": ready_s, "cell_s": cell_s,
-                       "workers": cfg.workers or (os.cpu_count() or 1) if not cfg.address else cfg.workers}}
+            "timing": {"wall_s": wall_s, "ray_start_s": ready_s, "cell_s": cell_s, "workers": slots,
+                       "overhead_per_task_s": _overhead(wall_s - ready_s, cell_s, slots) if not cfg.address else None}}
+
+
+def _overhead(tasks_s: float, cell_s: Sequence[float], slots: int) -> float:
+    """Worker time per task not spent in the cell itself: slots x wall time of the tasks, less the
+    cells' own time, over the tasks (a fresh worker's start and imports, scheduling, idle slots)."""
+    return (slots * tasks_s - sum(cell_s)) / len(cell_s) if cell_s else float("nan")
 
 
 def compare_runs(cells: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:

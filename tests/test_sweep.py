@@ -96,6 +96,11 @@ def test_sweep_cells_equal_grasper_trials_and_survive_a_killed_worker(tmp_path: 
     assert pair["seeds"] == [2] and pair["comparison"] == "learning - fixed"
     assert "learning - fixed" in format_table(table_doc(doc))
 
+    # timing: at most `workers` cells at once, so the cells' own time fits in workers x wall time
+    t = doc["timing"]
+    assert t["workers"] == 2 and len(t["cell_s"]) == 2
+    assert 0.0 <= t["overhead_per_task_s"] and sum(t["cell_s"]) <= 2 * t["wall_s"]
+
 
 def test_sweep_config_refuses_an_unknown_method() -> None:
     with pytest.raises(ValueError, match="methods"):
