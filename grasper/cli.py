@@ -1,4 +1,4 @@
-"""The `grasper` command line: trials, explain, repl, emulator, compare, sweep, bench, demo.
+"""The `grasper` command line: trials, explain, repl, emulator, compare, sweep, fleet, bench, demo.
 
 Every subcommand has `--help`.  Heavy modules are imported only by the subcommand that
 needs them, so `grasper --help` is instant.
@@ -129,6 +129,24 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the merged document (default %(default)s); the plot is written beside it as .png")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
+    p = sub.add_parser("fleet", help="K workcells learning into one shared KB through one owner (Ray)",
+                       description="Run K simulated workcells (seeds S..S+K-1: their own calibration errors and "
+                       "scenes) as Ray tasks, all learning into one knowledge base owned by one Ray actor, which "
+                       "plans, checks and tunes for every workcell; then the fleet's learning curve against the "
+                       "first workcell alone from a fresh KB.")
+    p.add_argument("--workcells", type=T.workcells, default=2, metavar="K", help="workcells (default %(default)s)")
+    p.add_argument("--seed", type=T.seed, default=1, metavar="S", help="the first workcell's seed (default %(default)s)")
+    p.add_argument("--trials", type=T.count, default=30, metavar="N", help="trials per workcell (default %(default)s)")
+    p.add_argument("--clutter", choices=T.CLUTTER, default="low", help="neighbouring pieces (default low)")
+    p.add_argument("--pieces", type=T.pieces, default="train", metavar="train|heldout|complex|DIR")
+    p.add_argument("--piece-size", type=T.piece_size_mm, default=60.0, metavar="MM")
+    p.add_argument("--kb", type=T.kb_folder, default=DEFAULT_KB, metavar="DIR",
+                   help="the shared knowledge base (default: the repo's kb/)")
+    p.add_argument("--fresh", action="store_true", help="start the shared KB from the initial knowledge")
+    p.add_argument("--no-alone", action="store_true", help="skip the first workcell's run alone")
+    p.add_argument("--json", type=T.output_file, default=RECORDINGS / "fleet.json", metavar="FILE",
+                   help="the fleet's records, events and summary (default %(default)s)")
+
     p = sub.add_parser("bench", help="timings and learning figures against the baselines")
     p.add_argument("--quick", action="store_true", help="2 seeds, fewer trials, no baselines (a smoke run)")
     p.add_argument("--json", type=T.output_file, default=RECORDINGS / "bench.json", metavar="FILE")
@@ -161,7 +179,7 @@ def _check(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
     for name in ("json", "rerun"):
         path = getattr(args, name, None)
         kb = getattr(args, "kb", DEFAULT_KB)
-        if path is not None and args.command in ("trials", "demo", "compare", "sweep", "bench"):
+        if path is not None and args.command in ("trials", "demo", "compare", "sweep", "fleet", "bench"):
             try:
                 from grasper.paths import check_output_path
 

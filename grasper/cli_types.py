@@ -18,7 +18,7 @@ from pathlib import Path
 
 from grasper.paths import file_kind
 
-__all__ = ["count", "seed", "index", "workers", "piece_size_mm", "folder", "pieces", "kb_folder",
+__all__ = ["count", "seed", "index", "workers", "workcells", "piece_size_mm", "folder", "pieces", "kb_folder",
            "output_file", "json_file", "port", "ray_address", "seed_list", "choice_list", "piece_sets",
            "MAX_TRIALS", "MIN_PIECE_MM", "MAX_PIECE_MM", "CLUTTER", "BASELINES", "SWEEP_METHODS"]
 
@@ -64,6 +64,11 @@ def index(text: str) -> int:
 def workers(text: str) -> int:
     """Worker processes: 0 (one per core) .. MAX_WORKERS."""
     return _int_in(text, 0, MAX_WORKERS, f"a number of workers from 0 (one per core) to {MAX_WORKERS}")
+
+
+def workcells(text: str) -> int:
+    """Workcells of a fleet: 1 .. MAX_WORKERS."""
+    return _int_in(text, 1, MAX_WORKERS, f"a number of workcells from 1 to {MAX_WORKERS}")
 
 
 def piece_size_mm(text: str) -> float:

@@ -10,7 +10,7 @@ from typing import Any
 
 from grasper.errors import GrasperError, RunAbortedError
 
-__all__ = ["trials", "demo", "explain", "repl", "compare", "sweep", "bench", "closing_table"]
+__all__ = ["trials", "demo", "explain", "repl", "compare", "sweep", "fleet", "bench", "closing_table"]
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 
@@ -214,6 +214,32 @@ def sweep(args: argparse.Namespace) -> int:
     path = write_json(doc, args.json)
     print(f"JSON: {path}\nplot: {plot_curves(view, path.with_suffix('.png'))}")
     return 1 if doc["failed_cells"] else 0
+
+
+def fleet(args: argparse.Namespace) -> int:
+    """`grasper fleet`: K workcells, one shared KB; the fleet's curve against one workcell alone."""
+    import ray
+
+    from grasper.fleet import run_fleet
+    from grasper.records import write_results
+
+    seeds = tuple(range(args.seed, args.seed + args.workcells))
+    try:
+        doc = run_fleet(seeds=seeds, trials=args.trials, kb_dir=args.kb, clutter=args.clutter, pieces=args.pieces,
+                        piece_size_mm=args.piece_size, fresh=args.fresh, alone=not args.no_alone)
+    except (GrasperError, ValueError, OSError, ray.exceptions.RayError) as err:
+        print(f"grasper: {err}", file=sys.stderr)
+        return 2
+    print(f"fleet of {len(seeds)} workcells (seeds {', '.join(map(str, seeds))}), {args.trials} trials each, "
+          f"one shared KB ({doc['learned_file']})")
+    for name, s in doc["summary"].items():
+        to90 = s["trials_to_rolling_90"]
+        modes = ", ".join(f"{n} x {m}" for m, n in sorted(s["failures_by_mode"].items(), key=lambda kv: -kv[1]))
+        print(f"  {name:22s} {s['successes']:4d}/{s['trials']:<4d} {_pct(s['successes'] / s['trials'])}   "
+              f"trials to a rolling 90%: {'never' if to90 is None else to90}   failures: {modes or 'none'}")
+    print(f"preferences in the shared KB: {len(doc['preferences'])}")
+    print(f"JSON: {write_results(args.json, doc)}")
+    return 0
 
 
 def bench(args: argparse.Namespace) -> int:

@@ -78,6 +78,7 @@ RUNNER_MODULES = {
     "grasper.compare",
     "grasper.experiment",
     "grasper.explain",
+    "grasper.fleet",            # `grasper fleet`: workcells and the KB's owner on Ray
     "grasper.explain_bench",    # GRASPER vs Monte-Carlo explanation time, planning drift
     "grasper.paths",            # up-front checks of a run's output paths and KB folder
     "grasper.rig",
