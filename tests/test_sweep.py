@@ -26,13 +26,25 @@ CFG = SweepConfig(seeds=(2,), trials=3, clutter=("low",), methods=("grasper", "f
                   progress=False)
 
 
+def _descends_from_us(pid: int) -> bool:
+    """Whether `pid` is a descendant of this test process (the local Ray it started)."""
+    while pid > 1:
+        try:
+            pid = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            return False
+        if pid == os.getpid():
+            return True
+    return False
+
+
 def _task_pids() -> list[int]:
-    """Ray worker processes of this user running a sweep cell (their title is ``ray::_task``)."""
+    """Worker processes of our own Ray running a sweep cell (their title is ``ray::_task``)."""
     pids = []
     for entry in Path("/proc").iterdir():
         if entry.name.isdigit():
             try:
-                if (entry / "cmdline").read_bytes().startswith(b"ray::_task"):
+                if (entry / "cmdline").read_bytes().startswith(b"ray::_task") and _descends_from_us(int(entry.name)):
                     pids.append(int(entry.name))
             except OSError:
                 continue
