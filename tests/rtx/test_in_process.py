@@ -9,7 +9,7 @@ import pytest
 
 from grasper.experiment import RunConfig, make_planner, one_trial
 from grasper.kb import KnowledgeBase
-from grasper.rig import open_rig
+from grasper.rig import SIM_REPLY_TIMEOUT_S, open_rig
 from grasper.rtx.emulator.faults import FaultPlan
 from grasper.rtx.emulator.in_process import InProcessLine
 from grasper.rtx.emulator.pty_port import RtxEmulator
@@ -50,7 +50,11 @@ def test_a_seeded_trial_puts_the_same_bytes_on_the_in_process_line_and_the_pty(t
 
 
 def _session(port: Any, backend: KinematicArm) -> list[Any]:
-    with RtxArm.open(port, spacing_s=0.0, clock="commands") as arm:
+    # as open_rig does: on the deterministic controller a reply is never late in controller
+    # time, so the host's wall-clock reply timeout only has to outlast a stalled machine (the
+    # default 0.1 s does not under load: the host resyncs and the bytes differ); the
+    # in-process line keeps its own (line-time) read timeout whatever this says
+    with RtxArm.open(port, spacing_s=0.0, clock="commands", reply_timeout_s=SIM_REPLY_TIMEOUT_S) as arm:
         arm.home()
         x, y = WORKSPACE_CENTER_MM
         traces = [arm.move_to(x, y, 40.0, 30.0), arm.open_to(60.0), arm.descend(0.0), arm.lift(40.0),

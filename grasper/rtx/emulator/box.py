@@ -123,6 +123,12 @@ class ControllerBox:
         if len(self.tx) > TRANSCRIPT_BYTES:
             del self.tx[: TRANSCRIPT_BYTES // 2]
 
+    def unsent(self, n: int) -> None:
+        """The last `n` bytes passed to :meth:`sent` did not reach the wire after all."""
+        n = min(n, self.bytes_out)
+        self.bytes_out -= n
+        del self.tx[len(self.tx) - min(n, len(self.tx)):]
+
     def _serve(self, ev: FrameEvent) -> Served:
         c = self.controller
         if self.clock == "deterministic":

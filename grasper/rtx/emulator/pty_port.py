@@ -206,15 +206,27 @@ class RtxEmulator:
             self._write(heapq.heappop(self._pending)[2])
 
     def _write(self, data: bytes) -> None:
-        try:
-            os.write(self._master, data)
-        except OSError as err:
-            logger.warning("reply lost: %s", err)
-            return
-        if self.reply_times is not None:
-            self.reply_times.append(time.monotonic())
+        # The reply goes into the transcript *before* it is written: once it is on the pty
+        # the client may read it, act on it and look at the transcript (the tests compare it
+        # byte for byte) while this thread has not run again yet (a loaded machine), so
+        # recording it after the write let the transcript lag behind the line.  What could
+        # not be written is taken back out.
         with self._lock:
             self.box.sent(data)
+        try:
+            n = os.write(self._master, data)
+        except OSError as err:
+            n, lost = 0, err
+        else:
+            lost = None
+        if n < len(data):
+            with self._lock:
+                self.box.unsent(len(data) - n)
+            logger.warning("reply lost: %s", lost or f"{len(data) - n} of {len(data)} bytes not written")
+            if n == 0:
+                return
+        if self.reply_times is not None:
+            self.reply_times.append(time.monotonic())
 
     def _tick(self, next_tick: float, now: float) -> float:
         if now - next_tick > MAX_LAG_S:
