@@ -238,8 +238,10 @@ def fleet(args: argparse.Namespace) -> int:
         print(f"  {name:22s} {s['successes']:4d}/{s['trials']:<4d} {_pct(s['successes'] / s['trials'])}   "
               f"trials to a rolling 90%: {'never' if to90 is None else to90}   failures: {modes or 'none'}")
     print(f"preferences in the shared KB: {len(doc['preferences'])}")
+    for f in doc["failed_workcells"]:
+        print(f"FAILED WORKCELL (its trials are not in the figures): seed {f['workcell']}: {f['error']}")
     print(f"JSON: {write_results(args.json, doc)}")
-    return 0
+    return 1 if doc["failed_workcells"] else 0
 
 
 def bench(args: argparse.Namespace) -> int:

@@ -148,7 +148,8 @@ def run_fleet(*, seeds: tuple[int, ...], trials: int, kb_dir: Path, clutter: str
                  logging_level=logging.WARNING)
     try:
         owner = ray.remote(num_cpus=1)(KbOwner).remote(str(Path(kb_dir).resolve()), fresh)
-        cell = ray.remote(num_cpus=1, max_calls=1)(_workcell)
+        # not retried: a workcell run again would repeat its trials against what it already taught the KB
+        cell = ray.remote(num_cpus=1, max_calls=1, max_retries=0)(_workcell)
         refs = [cell.remote(owner, s, trials, clutter, pieces, piece_size_mm) for s in seeds]
         alone_ref = None
         if alone:  # the first workcell's seed, alone from a fresh KB of its own: `grasper trials`
@@ -156,7 +157,15 @@ def run_fleet(*, seeds: tuple[int, ...], trials: int, kb_dir: Path, clutter: str
 
             one = SweepCell(seeds[0], clutter, pieces, "grasper", trials, piece_size_mm)
             alone_ref = ray.remote(num_cpus=1, max_calls=1)(run_sweep_cell).remote(one)
-        records = [r for rs in ray.get(refs) for r in rs]
+        records: list[dict[str, Any]] = []
+        failed: list[dict[str, Any]] = []
+        for seed, ref in zip(seeds, refs, strict=True):
+            try:
+                records += ray.get(ref)
+            except ray.exceptions.RayTaskError as err:  # reported, and the other workcells' records kept
+                failed.append({"workcell": seed, "error": str(err).strip().splitlines()[-1]})
+            except ray.exceptions.WorkerCrashedError as err:
+                failed.append({"workcell": seed, "error": f"the workcell's process died: {err}"})
         alone_trials = ray.get(alone_ref)["trials"] if alone_ref is not None else None
         prefs = ray.get(owner.preferences.remote())
         learned_file = ray.get(owner.learned_file.remote())
@@ -171,7 +180,7 @@ def run_fleet(*, seeds: tuple[int, ...], trials: int, kb_dir: Path, clutter: str
         summary[f"alone (workcell {seeds[0]})"] = curve_summary(alone_trials)
     return {"seeds": list(seeds), "trials_per_workcell": trials, "clutter": clutter, "pieces": pieces,
             "summary": summary, "trials": records, "preferences": [str(p) for p in prefs],
-            "learned_file": learned_file, "events": events}
+            "learned_file": learned_file, "events": events, "failed_workcells": failed}
 
 
 def curve_summary(trials: list[dict[str, Any]]) -> dict[str, Any]:

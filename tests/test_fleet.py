@@ -24,6 +24,7 @@ def test_two_workcells_share_one_kb_and_lose_nothing(tmp_path: Path) -> None:
     doc = run_fleet(seeds=(1, 2), trials=4, kb_dir=kb_dir, clutter="low")
 
     records = doc["trials"]
+    assert doc["failed_workcells"] == []
     assert sorted((r["workcell"], r["index"]) for r in records) == [(w, i) for w in (1, 2) for i in range(4)]
     assert not any(r["error"] for r in records)
     posted = {f"w{r['workcell']}-t{r['index']}" for r in records if r["preferences_posted"]}
