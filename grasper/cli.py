@@ -44,6 +44,17 @@ def _add_run_options(p: argparse.ArgumentParser, *, trials: int) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
+def _add_grid_options(p: argparse.ArgumentParser, *, unit: str, pieces: str) -> None:
+    """The grid of a paired evaluation: seeds x trials x clutter levels x piece sets."""
+    p.add_argument("--seeds", type=T.seed_list, default=(1, 2, 3, 4, 5), metavar="S,S,...",
+                   help="workcell seeds (default 1,2,3,4,5)")
+    p.add_argument("--trials", type=T.count, default=60, metavar="N", help=f"trials a {unit} (default %(default)s)")
+    p.add_argument("--clutter", type=T.choice_list(T.CLUTTER), default=("low",), metavar="LEVEL,...",
+                   help="clutter levels: none, low, high (default low)")
+    p.add_argument("--pieces", type=T.piece_sets, default=("train",), metavar="SET,...",
+                   help=f"{pieces}: train, heldout, complex or a folder (default train)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="grasper",
@@ -84,16 +95,10 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run the same seeded scene sequence with learning and with learning off from the "
                        "initial KB (the fixed baseline), optionally with the design.md baselines, for several workcell "
                        "seeds; then the learned KBs with learning off on held-out pieces against the initial KB. "
-                       "Prints the paired table (success with 95%% Wilson intervals, failures by expectation and by "
-                       "outcome, trials to a rolling 90%%, preferences learned, tunings), writes the JSON and a plot "
+                       "Prints the paired table (success with 95% Wilson intervals, failures by expectation and by "
+                       "outcome, trials to a rolling 90%, preferences learned, tunings), writes the JSON and a plot "
                        "of the learning curves with their bands.")
-    p.add_argument("--seeds", type=T.seed_list, default=(1, 2, 3, 4, 5), metavar="S,S,...",
-                   help="workcell seeds (default 1,2,3,4,5)")
-    p.add_argument("--trials", type=T.count, default=60, metavar="N", help="trials a run (default %(default)s)")
-    p.add_argument("--clutter", type=T.choice_list(T.CLUTTER), default=("low",), metavar="LEVEL,...",
-                   help="clutter levels: none, low, high (default low)")
-    p.add_argument("--pieces", type=T.piece_sets, default=("train",), metavar="SET,...",
-                   help="piece sets to learn on: train, heldout, complex or a folder (default train)")
+    _add_grid_options(p, unit="run", pieces="piece sets to learn on")
     p.add_argument("--transfer", type=_transfer, default="heldout", metavar="SET|none",
                    help="piece set for the transfer rows, learned KB vs initial KB, no learning (default heldout)")
     p.add_argument("--transfer-trials", type=T.count, metavar="N", help="trials of a transfer run (default: --trials)")
@@ -110,13 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "workcell seed x clutter level x piece set x method) as a Ray task in a fresh worker "
                        "process, on a local Ray started here or on an existing cluster (--address). Writes one "
                        "JSON document with a `cells` list, prints the paired table and plots the learning curves.")
-    p.add_argument("--seeds", type=T.seed_list, default=(1, 2, 3, 4, 5), metavar="S,S,...",
-                   help="workcell seeds (default 1,2,3,4,5)")
-    p.add_argument("--trials", type=T.count, default=60, metavar="N", help="trials a cell (default %(default)s)")
-    p.add_argument("--clutter", type=T.choice_list(T.CLUTTER), default=("low",), metavar="LEVEL,...",
-                   help="clutter levels: none, low, high (default low)")
-    p.add_argument("--pieces", type=T.piece_sets, default=("train",), metavar="SET,...",
-                   help="piece sets: train, heldout, complex or a folder (default train)")
+    _add_grid_options(p, unit="cell", pieces="piece sets")
     p.add_argument("--methods", type=T.choice_list(T.SWEEP_METHODS), default=("grasper", "fixed"),
                    metavar="NAME,...", help="grasper (learning), fixed (--no-learn from the initial KB), "
                    "guaranteed, montecarlo, tabular (default grasper,fixed)")
