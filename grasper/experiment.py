@@ -12,8 +12,9 @@ driver, Prolog checking each expectation; refine builds the qualitative tuning p
 of a violated expectation and persists what it posts.  On the simulated workcell the
 simulator's ground truth *scores* the trial afterwards; it is never fed to learning.
 
-The rig (:mod:`grasper.rig`) is the only place that knows whether the camera and the arm
-are simulated; the planner side sees the image and the serial line, nothing else.
+The runner chooses the rig (:func:`open_rig`): a real arm (:mod:`grasper.rig`) or the
+simulated workcell (:mod:`grasper.sim.rig`); the planner side sees the image and the
+serial line, nothing else.
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ from __future__ import annotations
 import logging
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -36,13 +38,13 @@ from grasper.kb_lock import KbLease, hold_kb
 from grasper.paths import PathError, check_output_path, check_writable_folder
 from grasper.perception import PerceptionResult, perceive
 from grasper.records import TrialRecord, results_document, write_results
-from grasper.rig import Rig, RigConfig, open_rig
+from grasper.rig import Rig, RigConfig, open_real_rig
 from grasper.viz.curve import plot_learning_curve, rolling_rate
 from grasper.viz.recording import TrialRecorder
 from grasper.viz.trial_view import log_trial
 from grasper.workcell import GRIPPER_MAX_OPENING_MM
 
-__all__ = ["RunConfig", "RunResult", "run_trials", "one_trial", "guarded_trial", "make_planner", "METHODS",
+__all__ = ["RunConfig", "RunResult", "run_trials", "open_rig", "one_trial", "guarded_trial", "make_planner", "METHODS",
            "check_outputs"]
 
 logger = logging.getLogger(__name__)
@@ -102,6 +104,19 @@ class RunResult:
     json_path: Path | None = None
     curve_path: Path | None = None
     rerun_path: Path | None = None
+
+
+@contextmanager
+def open_rig(cfg: RigConfig, *, line: str = "in-process") -> Iterator[Rig]:
+    """The rig a run drives: a real arm on `cfg.port`, else the simulated workcell (on `line`)."""
+    if cfg.port is not None:
+        with open_real_rig(cfg) as rig:
+            yield rig
+        return
+    from grasper.sim.rig import open_simulated_rig
+
+    with open_simulated_rig(cfg, line=line) as rig:
+        yield rig
 
 
 def _ms(t0: float) -> float:

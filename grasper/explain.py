@@ -7,7 +7,8 @@ from pathlib import Path
 from grasper.errors import PlanningError
 from grasper.kb import KnowledgeBase
 from grasper.perception import perceive
-from grasper.rig import REST_OPENING_MM, simulated_picture
+from grasper.rig import REST_OPENING_MM
+from grasper.sim.rig import simulated_picture
 
 __all__ = ["explain_scene"]
 

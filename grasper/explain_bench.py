@@ -30,10 +30,10 @@ import numpy as np
 
 from grasper.baselines.montecarlo import MonteCarloBaseline
 from grasper.errors import GrasperError
-from grasper.experiment import RunConfig, guarded_trial
+from grasper.experiment import RunConfig, guarded_trial, open_rig
 from grasper.kb import KnowledgeBase
 from grasper.perception import PerceptionResult, perceive
-from grasper.rig import open_rig, simulated_picture
+from grasper.sim.rig import simulated_picture
 
 __all__ = ["montecarlo_sweep", "plateau_samples", "explanation_times", "run_explanation_bench",
            "planning_drift", "explanation_figures", "format_figures"]

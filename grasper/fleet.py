@@ -116,8 +116,7 @@ def _workcell(owner: Any, seed: int, trials: int, clutter: str, pieces: str, pie
     """One workcell's trials against the shared KB; each record with the time it ended."""
     from dataclasses import asdict
 
-    from grasper.experiment import RunConfig, guarded_trial
-    from grasper.rig import open_rig
+    from grasper.experiment import RunConfig, guarded_trial, open_rig
 
     logging.basicConfig(level=logging.ERROR)
     cfg = RunConfig(trials=trials, seed=seed, kb_dir=Path("."), learn=True, pieces=pieces,

@@ -9,8 +9,11 @@ Two rigs give the trial loop the same three things, and nothing else:
 * ``score()``: on the simulated workcell only, the simulator's verdict on the trial, used
   to *score* it, never fed to learning (``None`` on a real arm: only the monitors tell).
 
-The simulated rig is the only place that builds the MuJoCo workcell, the simulated
-camera and the emulator; the planner side never sees them.
+This module is planner side: it defines the rig and the rest state and opens a real arm
+(:func:`open_real_rig`), and never imports the simulator (design.md, "the wall").  The
+simulated rig is built by :mod:`grasper.sim.rig`, the only place that makes the MuJoCo
+workcell, the simulated camera and the emulated controller; the trial loop chooses one
+(:func:`grasper.experiment.open_rig`).
 
 The rest state
 --------------
@@ -50,17 +53,18 @@ from grasper.errors import PerceptionError
 from grasper.rtx.host.arm import RtxArm
 from grasper.workcell import GRIPPER_MAX_OPENING_MM, SAFE_HEIGHT_MM
 
-__all__ = ["Camera", "ImageFolderCamera", "Rig", "RigConfig", "Outcome", "Picture", "open_rig",
-           "simulated_picture", "REST_OPENING_MM"]
+__all__ = ["Camera", "ImageFolderCamera", "Rig", "RigConfig", "Outcome", "open_real_rig", "REST_OPENING_MM"]
 
 logger = logging.getLogger(__name__)
 
 REST_OPENING_MM = 0.0  # the gripper at rest: fully closed (see the module doc)
-SIM_REPLY_TIMEOUT_S = 2.0  # s: the emulated controller's replies are never late
 
 
 class Camera(Protocol):
-    """An overhead camera: a picture and the nominal calibration the planner uses."""
+    """An overhead camera: a picture and the nominal calibration the planner uses.
+
+    A camera may also have ``new_scene(index)``, told which scene it looks at next.
+    """
 
     def capture(self) -> tuple[np.ndarray, CameraCalibration]: ...
 
@@ -108,20 +112,6 @@ class ImageFolderCamera:
         return img, CameraCalibration.nominal()
 
 
-class _SimCamera:
-    """The simulated overhead camera looking at the current scene of the workcell.
-
-    A scene's pixel noise is fixed by the workcell seed and the scene's index, so the
-    same seeded scene gives the same picture in every run, whatever ran before it.
-    """
-
-    def __init__(self, camera: Any, world: Any, frame: int) -> None:
-        self.camera, self.world, self.frame = camera, world, frame
-
-    def capture(self) -> tuple[np.ndarray, CameraCalibration]:
-        return self.camera.capture(self.world.piece_outlines_mm(), frame=self.frame)
-
-
 @dataclass(slots=True)
 class Rig:
     """What a run drives: the arm and the camera, and on the simulated workcell its world."""
@@ -139,8 +129,9 @@ class Rig:
             self.world.reset(index)
             self.emulator.attach(self.world.backend)
         self.used = True
-        if isinstance(self.camera, _SimCamera):
-            self.camera.frame = index
+        new_scene = getattr(self.camera, "new_scene", None)
+        if callable(new_scene):
+            new_scene(index)
 
     def scene(self, index: int) -> tuple[str, dict[str, Any]]:
         """The target's name and the scene's description, for the trial record."""
@@ -186,71 +177,14 @@ class Rig:
             logger.warning("could not bring the arm back to rest: %s: %s", type(err).__name__, err)
 
 
-def _piece_pool(pieces: str, piece_size_mm: float) -> Any:
-    from grasper.sim import load_pieces
-
-    return pieces if pieces in ("train", "heldout", "complex") else load_pieces(pieces, size_mm=piece_size_mm)
-
-
 @contextmanager
-def open_rig(cfg: RigConfig, *, line: str = "in-process") -> Iterator[Rig]:
-    """A real arm on `cfg.port` with an image folder, or the simulated workcell; at rest.
-
-    On the simulated workcell the arm's serial line is `line`: ``"in-process"`` (the
-    emulated controller in this process; the default) or ``"pty"`` (the same controller
-    behind a pseudo-terminal, as ``grasper emulator --deterministic`` serves it).  Both
-    carry the same bytes (tests/rtx/test_in_process.py); the pty costs two system calls
-    and two thread hand-overs per command.
-    """
-    if cfg.port is not None:
-        if cfg.images is None:
-            raise ValueError("a real arm (`port`) needs camera images (`images` folder)")
-        camera = ImageFolderCamera(cfg.images)
-        with RtxArm.open(cfg.port, spacing_s=cfg.serial_spacing_s) as arm:
-            arm.home()
-            rig = Rig(arm, camera)
-            rig.to_rest()
-            yield rig
-        return
-    if line not in ("in-process", "pty"):
-        raise ValueError(f"`line` must be 'in-process' or 'pty', got {line!r}")
-    from grasper.rtx.emulator.in_process import InProcessLine
-    from grasper.rtx.emulator.pty_port import RtxEmulator
-    from grasper.sim import Workcell
-    from grasper.sim.camera import OverheadCamera
-
-    world = Workcell(cfg.seed, pieces=_piece_pool(cfg.pieces, cfg.piece_size_mm), clutter=cfg.clutter,
-                     trial=cfg.first_trial)
-    # the deterministic controller clock: one 8 ms frame of controller time per command, so
-    # no wall-clock spacing is needed and the host counts time in commands (reproducible);
-    # a reply is never late, so a long reply timeout only guards against a stalled machine
-    emulator = InProcessLine(world.backend) if line == "in-process" else RtxEmulator(world.backend)
-    with emulator:
-        port = emulator if isinstance(emulator, InProcessLine) else emulator.port
-        with RtxArm.open(port, spacing_s=0.0, clock="commands", reply_timeout_s=SIM_REPLY_TIMEOUT_S) as arm:
-            arm.home()
-            rig = Rig(arm, _SimCamera(OverheadCamera(cfg.seed), world, cfg.first_trial), world, emulator,
-                      first_scene=cfg.first_trial)
-            rig.to_rest()
-            yield rig
-
-
-@dataclass(frozen=True, slots=True)
-class Picture:
-    """One camera picture of a simulated scene, with what the scene was (for reports)."""
-
-    image: np.ndarray
-    calibration: CameraCalibration
-    piece_names: tuple[str, ...]
-    target_name: str
-
-
-def simulated_picture(*, seed: int, trial: int, pieces: str = "train", clutter: str = "none",
-                      piece_size_mm: float = 60.0) -> Picture:
-    """The overhead picture of scene `trial` of simulated workcell `seed` (nothing moves)."""
-    from grasper.sim import Workcell
-    from grasper.sim.camera import OverheadCamera
-
-    world = Workcell(seed, pieces=_piece_pool(pieces, piece_size_mm), clutter=clutter, trial=trial)
-    image, calibration = OverheadCamera(seed).capture(world.piece_outlines_mm(), frame=trial)
-    return Picture(image, calibration, tuple(world.piece_names), world.target_name)
+def open_real_rig(cfg: RigConfig) -> Iterator[Rig]:
+    """A real arm on `cfg.port` with camera frames from `cfg.images`, homed and at rest."""
+    if cfg.port is None or cfg.images is None:
+        raise ValueError("a real arm needs its port (`port`) and camera images (`images` folder)")
+    camera = ImageFolderCamera(cfg.images)
+    with RtxArm.open(cfg.port, spacing_s=cfg.serial_spacing_s) as arm:
+        arm.home()
+        rig = Rig(arm, camera)
+        rig.to_rest()
+        yield rig

@@ -11,9 +11,9 @@ from pathlib import Path
 import cv2
 
 from grasper.experiment import RunConfig, run_trials
-from grasper.rig import simulated_picture
 from grasper.rtx.emulator.cli import make_backend
 from grasper.rtx.emulator.pty_port import RtxEmulator
+from grasper.sim.rig import simulated_picture
 
 
 def test_a_trial_runs_over_a_serial_port_with_pictures_from_a_folder(tmp_path: Path) -> None:

@@ -8,10 +8,10 @@ from pathlib import Path
 from typing import Any
 
 from grasper.errors import ArmError
-from grasper.experiment import RunConfig, guarded_trial, make_planner, one_trial
+from grasper.experiment import RunConfig, guarded_trial, make_planner, one_trial, open_rig
 from grasper.kb import KnowledgeBase
 from grasper.records import TrialRecord
-from grasper.rig import REST_OPENING_MM, open_rig
+from grasper.rig import REST_OPENING_MM
 
 SEED = 21
 SCENE = 5  # the scene planned again and again

@@ -61,6 +61,7 @@ PLANNER_MODULES = frozenset({
     "grasper.kb_lock",          # kb.py: the KB folder's learner lock
     "grasper.planning_bench",   # planning time vs n and object count (perception + kb)
     "grasper.records",
+    "grasper.rig",              # the rig, the rest state, a real arm (the simulated one: grasper.sim.rig)
     "grasper.workcell",
     "grasper.rtx",
     "grasper.rtx.errors",
@@ -81,7 +82,6 @@ RUNNER_MODULES = {
     "grasper.fleet",            # `grasper fleet`: workcells and the KB's owner on Ray
     "grasper.explain_bench",    # GRASPER vs Monte-Carlo explanation time, planning drift
     "grasper.paths",            # up-front checks of a run's output paths and KB folder
-    "grasper.rig",
     "grasper.rtx.bench",
     "grasper.rtx.latency",      # starts `grasper emulator`, a client of it
     "grasper.stats",            # statistics of paired evaluations (bench, compare)
@@ -319,7 +319,8 @@ def test_the_checks_would_see_a_simulator_import() -> None:
     assert _is_sim("grasper.sim.camera") and not _is_sim("grasper.simple")
     # it sees the simulator behind the runner side, through lazy imports too,
     assert any(_is_sim(m) for m in _closure("grasper.rtx.emulator.cli"))  # make_backend, lazily
-    assert _chain(_closure("grasper.rig"), SIM) == "grasper.sim <- grasper.rig"
+    chain = _chain(_closure("grasper.experiment"), SIM)
+    assert chain.startswith("grasper.sim") and chain.endswith("<- grasper.experiment"), chain
     # and the Prolog scan reads quoted and plain module names but not comments.
     text = "a :- py_call('grasper.sim':f, _), py_call(grasper:v, _).\n% py_call('x':y)\n"
     assert {q or p for q, p in PY_CALL.findall(_strip_prolog_comments(text))} == {"grasper.sim", "grasper"}

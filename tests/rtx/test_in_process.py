@@ -7,9 +7,8 @@ from typing import Any
 
 import pytest
 
-from grasper.experiment import RunConfig, make_planner, one_trial
+from grasper.experiment import RunConfig, make_planner, one_trial, open_rig
 from grasper.kb import KnowledgeBase
-from grasper.rig import SIM_REPLY_TIMEOUT_S, open_rig
 from grasper.rtx.emulator.faults import FaultPlan
 from grasper.rtx.emulator.in_process import InProcessLine
 from grasper.rtx.emulator.pty_port import RtxEmulator
@@ -17,6 +16,7 @@ from grasper.rtx.emulator.standin import KinematicArm
 from grasper.rtx.host.arm import RtxArm
 from grasper.rtx.host.driver import RtxDriver
 from grasper.rtx.protocol import Code, Op
+from grasper.sim.rig import SIM_REPLY_TIMEOUT_S
 from grasper.workcell import WORKSPACE_CENTER_MM
 
 from .conftest import piece_floor
