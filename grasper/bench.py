@@ -101,6 +101,10 @@ def run_bench(*, quick: bool = False, json_path: Path | None = None, seeds: tupl
     if json_path is not None:
         write_results(json_path, report)
         print(f"\nbench JSON: {json_path} (plots beside it)")
+    failed = sum(len(doc["failed_cells"]) for doc in report["paired"].values())
+    if failed:
+        print(f"grasper: {failed} cell(s) of the paired evaluations failed after every attempt", file=sys.stderr)
+        return 1
     return 0
 
 

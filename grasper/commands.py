@@ -189,6 +189,10 @@ def compare(args: argparse.Namespace) -> int:
     print(format_table(doc))
     path = write_json(doc, args.json)
     print(f"\nJSON: {path}\nplot: {plot_curves(doc, path.with_suffix('.png'))}")
+    if doc["failed_cells"]:
+        print(f"grasper: {len(doc['failed_cells'])} cell(s) failed after every attempt and are not in the rows",
+              file=sys.stderr)
+        return 1
     return 0
 
 

@@ -69,3 +69,22 @@ def test_bad_configurations_are_refused() -> None:
                 {"baselines": ("oracle",)}, {"workers": -1}):
         with pytest.raises(ValueError):
             CompareConfig(**bad)  # type: ignore[arg-type]
+
+
+def test_compare_exits_non_zero_when_a_cell_failed(tmp_path, monkeypatch, capsys) -> None:  # type: ignore[no-untyped-def]
+    import grasper.compare as compare
+    from grasper.cli import main
+
+    runs = [_run(1, LEARNING, "0111"), _run(1, FIXED, "0101")]
+    failed = [{"seed": 2, "rows": [LEARNING], "attempts": 3, "error": "worker process died"}]
+
+    def fake(cfg):  # type: ignore[no-untyped-def]
+        return {"config": {"seeds": [1, 2], "trials": 4, "transfer": None, "transfer_trials": None},
+                "rows": summarize_rows(runs), "paired": paired_rows(runs), "runs": runs, "failed_cells": failed}
+
+    monkeypatch.setattr(compare, "run_compare", fake)
+    code = main(["compare", "--seeds", "1,2", "--trials", "4", "--transfer", "none", "--no-progress",
+                 "--json", str(tmp_path / "c.json")])
+    out = capsys.readouterr()
+    assert code == 1
+    assert "FAILED CELL" in out.out and "not in the rows" in out.err
