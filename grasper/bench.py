@@ -13,7 +13,9 @@ workcell seeds, with 95 % intervals.
   initial KB, and the baselines, in high clutter;
 * per-trial timings of the learning runs (capture, perception, explanation, execution,
   tuning, rest; median and p95) and the component figures (physics, serial traffic,
-  perception, reasoning).
+  perception, reasoning);
+* Ray (issue 14): a small sweep's wall time on 1 vs 2 local workers and its overhead per
+  task, and the fleet against one workcell alone over 3 fleets, with 95 % intervals.
 
 Prints the tables and writes everything as JSON (default recordings/bench.json), with the
 learning-curve plots beside it.
@@ -39,7 +41,9 @@ from grasper.compare import (
     timing_summary,
 )
 from grasper.explain_bench import explanation_figures, format_figures
+from grasper.fleet_figures import format_fleet
 from grasper.records import write_results
+from grasper.sweep import format_scaling
 
 __all__ = ["run_bench", "bench_configs"]
 
@@ -62,6 +66,22 @@ def _component_figures() -> dict[str, Any]:
     out["planning"] = json.loads(proc.stdout.strip().splitlines()[-1]) if proc.returncode == 0 else {
         "error": proc.stderr[-2000:]}
     return out
+
+
+def _ray_figures(*, quick: bool) -> dict[str, Any]:
+    """Issue 14, kept short: one small sweep on 1 and on 2 local Ray workers (wall-time ratio,
+    overhead per task), and 3 fleets of 2 workcells against their first workcell alone."""
+    from grasper.fleet import run_fleets
+    from grasper.sweep import SweepConfig, worker_scaling
+
+    grid = SweepConfig(seeds=(1, 2), trials=3 if quick else 6, clutter=("low",), methods=("grasper", "fixed"),
+                       progress=False)
+    scaling = worker_scaling(grid)
+    with tempfile.TemporaryDirectory() as tmp:
+        doc = run_fleets(seed=1, workcells=2, trials=4 if quick else 12, repeats=3, kb_dir=Path(tmp), fresh=True)
+    fleets = [{k: v for k, v in f.items() if k not in ("trials", "events")} | {"learned_file": None}
+              for f in doc["fleets"]]
+    return {"sweep_scaling": scaling, "fleet": doc | {"fleets": fleets}}
 
 
 def bench_configs(*, quick: bool, seeds: tuple[int, ...], workers: int = 0) -> dict[str, CompareConfig]:
@@ -95,6 +115,7 @@ def run_bench(*, quick: bool = False, json_path: Path | None = None, seeds: tupl
     report["timings_ms"] = {name: timing_summary(doc, LEARNING) for name, doc in report["paired"].items()}
     report["components"] = _component_figures()
     report["explanation"] = explanation_figures(quick=quick)
+    report["ray"] = _ray_figures(quick=quick)
     report["wall_s"] = time.perf_counter() - t0
     print("\n\n".join(["", "GRASPER bench", "=" * 100, *texts]))
     print(_format_rest(report))
@@ -102,8 +123,11 @@ def run_bench(*, quick: bool = False, json_path: Path | None = None, seeds: tupl
         write_results(json_path, report)
         print(f"\nbench JSON: {json_path} (plots beside it)")
     failed = sum(len(doc["failed_cells"]) for doc in report["paired"].values())
+    failed += sum(r["failed_cells"] for r in report["ray"]["sweep_scaling"]["runs"])
+    failed += sum(len(f["failed_workcells"]) for f in report["ray"]["fleet"]["fleets"])
     if failed:
-        print(f"grasper: {failed} cell(s) of the paired evaluations failed after every attempt", file=sys.stderr)
+        print(f"grasper: {failed} cell(s) of the paired evaluations, the sweep or the fleets failed",
+              file=sys.stderr)
         return 1
     return 0
 
@@ -120,5 +144,6 @@ def _format_rest(report: dict[str, Any]) -> str:
               f"  perception: {json.dumps(c['perception'], default=str)}",
               f"  reasoning: {json.dumps(c['reasoning'], default=str)}",
               *format_figures(report),
+              "", format_scaling(report["ray"]["sweep_scaling"]), "", format_fleet(report["ray"]["fleet"]), "",
               f"bench wall time {report['wall_s']:.0f} s"]
     return "\n".join(lines)

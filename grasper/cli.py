@@ -132,7 +132,11 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run K simulated workcells (seeds S..S+K-1: their own calibration errors and "
                        "scenes) as Ray tasks, all learning into one knowledge base owned by one Ray actor, which "
                        "plans, checks and tunes for every workcell; then the fleet's learning curve against the "
-                       "first workcell alone from a fresh KB.")
+                       "first workcell alone from a fresh KB. With --repeats R, R fleets one after another (fleet r "
+                       "with the seeds S+r*K..S+r*K+K-1), each from a fresh KB, and the figures over them with 95% "
+                       "intervals. Runs on a local Ray started here, or on an existing cluster with --address (start "
+                       "it with `ray start` from this checkout, SWI-Prolog on the PATH, on every node; see the "
+                       "README's \"Sweeps on Ray\"); the KB's owner then runs on this node, where --kb is.")
     p.add_argument("--workcells", type=T.workcells, default=2, metavar="K", help="workcells (default %(default)s)")
     p.add_argument("--seed", type=T.seed, default=1, metavar="S", help="the first workcell's seed (default %(default)s)")
     p.add_argument("--trials", type=T.count, default=30, metavar="N", help="trials per workcell (default %(default)s)")
@@ -143,6 +147,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the shared knowledge base (default: the repo's kb/)")
     p.add_argument("--fresh", action="store_true", help="start the shared KB from the initial knowledge")
     p.add_argument("--no-alone", action="store_true", help="skip the first workcell's run alone")
+    p.add_argument("--repeats", type=_repeats, default=1, metavar="R",
+                   help="fleets, each with its own seeds, for the figures over them (default %(default)s; "
+                   "more than 1 needs --fresh; the first learns into --kb, the others into temporary KBs)")
+    p.add_argument("--address", type=T.ray_address, metavar="ADDR",
+                   help="an existing Ray cluster, from one of its nodes (auto or HOST:6379); default: start Ray here")
     p.add_argument("--json", type=T.output_file, default=RECORDINGS / "fleet.json", metavar="FILE",
                    help="the fleet's records, events and summary (default %(default)s)")
 
@@ -153,6 +162,17 @@ def build_parser() -> argparse.ArgumentParser:
                    help="workcell seeds of the paired evaluations (default 1,2,3,4,5)")
     p.add_argument("--workers", type=T.workers, default=0, metavar="N", help="worker processes (default: one per core)")
     return parser
+
+
+def _repeats(text: str) -> int:
+    """Fleets of `grasper fleet --repeats`: 1 .. 20."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if not 1 <= value <= 20:
+        raise argparse.ArgumentTypeError(f"expected a number of fleets from 1 to 20, got {text!r}")
+    return value
 
 
 def _transfer(text: str) -> str:
@@ -175,6 +195,9 @@ def _check(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
         if args.images is not None and args.port is None:
             parser.error("argument --images: camera images are read only for a real arm: give --port too "
                          "(the simulated workcell renders its own)")
+    if args.command == "fleet" and args.repeats > 1 and not args.fresh:
+        parser.error("argument --repeats: the figures over several fleets compare learning from the initial KB: "
+                     "give --fresh too")
     for name in ("json", "rerun"):
         path = getattr(args, name, None)
         kb = getattr(args, "kb", DEFAULT_KB)

@@ -221,31 +221,24 @@ def sweep(args: argparse.Namespace) -> int:
 
 
 def fleet(args: argparse.Namespace) -> int:
-    """`grasper fleet`: K workcells, one shared KB; the fleet's curve against one workcell alone."""
+    """`grasper fleet`: K workcells, one shared KB; the fleet's curve against one workcell alone
+    (with --repeats, over several fleets with intervals)."""
     import ray
 
-    from grasper.fleet import run_fleet
+    from grasper.fleet import run_fleets
+    from grasper.fleet_figures import format_fleet
     from grasper.records import write_results
 
-    seeds = tuple(range(args.seed, args.seed + args.workcells))
     try:
-        doc = run_fleet(seeds=seeds, trials=args.trials, kb_dir=args.kb, clutter=args.clutter, pieces=args.pieces,
-                        piece_size_mm=args.piece_size, fresh=args.fresh, alone=not args.no_alone)
-    except (GrasperError, ValueError, OSError, ray.exceptions.RayError) as err:
+        doc = run_fleets(seed=args.seed, workcells=args.workcells, trials=args.trials, repeats=args.repeats,
+                         kb_dir=args.kb, clutter=args.clutter, pieces=args.pieces, piece_size_mm=args.piece_size,
+                         fresh=args.fresh, alone=not args.no_alone, address=args.address)
+    except (GrasperError, ValueError, OSError, ConnectionError, ray.exceptions.RayError) as err:
         print(f"grasper: {err}", file=sys.stderr)
         return 2
-    print(f"fleet of {len(seeds)} workcells (seeds {', '.join(map(str, seeds))}), {args.trials} trials each, "
-          f"one shared KB ({doc['learned_file']})")
-    for name, s in doc["summary"].items():
-        to90 = s["trials_to_rolling_90"]
-        modes = ", ".join(f"{n} x {m}" for m, n in sorted(s["failures_by_mode"].items(), key=lambda kv: -kv[1]))
-        print(f"  {name:22s} {s['successes']:4d}/{s['trials']:<4d} {_pct(s['successes'] / s['trials'])}   "
-              f"trials to a rolling 90%: {'never' if to90 is None else to90}   failures: {modes or 'none'}")
-    print(f"preferences in the shared KB: {len(doc['preferences'])}")
-    for f in doc["failed_workcells"]:
-        print(f"FAILED WORKCELL (its trials are not in the figures): seed {f['workcell']}: {f['error']}")
+    print(format_fleet(doc))
     print(f"JSON: {write_results(args.json, doc)}")
-    return 1 if doc["failed_workcells"] else 0
+    return 1 if any(f["failed_workcells"] for f in doc["fleets"]) else 0
 
 
 def bench(args: argparse.Namespace) -> int:

@@ -16,12 +16,13 @@ whole fleet has learned up to then.
 from __future__ import annotations
 
 import logging
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = ["KbOwner", "run_fleet"]
+__all__ = ["KbOwner", "run_fleet", "run_fleets"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -133,63 +134,110 @@ def _workcell(owner: Any, seed: int, trials: int, clutter: str, pieces: str, pie
 
 def run_fleet(*, seeds: tuple[int, ...], trials: int, kb_dir: Path, clutter: str = "low",
               pieces: str = "train", piece_size_mm: float = 60.0, fresh: bool = True,
-              alone: bool = True) -> dict[str, Any]:
-    """Run one workcell per seed on a local Ray, all learning into `kb_dir` through one owner.
+              alone: bool = True, address: str | None = None) -> dict[str, Any]:
+    """Run one workcell per seed on Ray, all learning into `kb_dir` through one owner.
 
-    With `alone`, the first seed's workcell also runs alone from a fresh KB (in parallel),
-    for the fleet's learning curve against one cell's.
+    Ray is started here (one CPU per workcell, plus the owner and the cell alone) unless
+    `address` names an existing cluster (or Ray is already initialized in this process).  With
+    `alone`, the first seed's workcell also runs alone from a fresh KB (in parallel), for the
+    fleet's learning curve against one cell's.
     """
     import ray
 
-    started = not ray.is_initialized()
-    if started:
-        ray.init(address="local", num_cpus=len(seeds) + 2, include_dashboard=False, log_to_driver=False,
-                 logging_level=logging.WARNING)
-    try:
-        owner = ray.remote(num_cpus=1)(KbOwner).remote(str(Path(kb_dir).resolve()), fresh)
-        # not retried: a workcell run again would repeat its trials against what it already taught the KB
-        cell = ray.remote(num_cpus=1, max_calls=1, max_retries=0)(_workcell)
-        refs = [cell.remote(owner, s, trials, clutter, pieces, piece_size_mm) for s in seeds]
-        alone_ref = None
-        if alone:  # the first workcell's seed, alone from a fresh KB of its own: `grasper trials`
-            from grasper.sweep import SweepCell, run_sweep_cell
+    from grasper.sweep import start_ray
 
-            one = SweepCell(seeds[0], clutter, pieces, "grasper", trials, piece_size_mm)
-            alone_ref = ray.remote(num_cpus=1, max_calls=1)(run_sweep_cell).remote(one)
-        records: list[dict[str, Any]] = []
-        failed: list[dict[str, Any]] = []
-        for seed, ref in zip(seeds, refs, strict=True):
-            try:
-                records += ray.get(ref)
-            except ray.exceptions.RayTaskError as err:  # reported, and the other workcells' records kept
-                failed.append({"workcell": seed, "error": str(err).strip().splitlines()[-1]})
-            except ray.exceptions.WorkerCrashedError as err:
-                failed.append({"workcell": seed, "error": f"the workcell's process died: {err}"})
-        alone_trials = ray.get(alone_ref)["trials"] if alone_ref is not None else None
-        prefs = ray.get(owner.preferences.remote())
-        learned_file = ray.get(owner.learned_file.remote())
-        events = ray.get(owner.events.remote())
-        ray.kill(owner)
+    started = start_ray(address, len(seeds) + 2)
+    try:
+        return _fleet(seeds=seeds, trials=trials, kb_dir=kb_dir, clutter=clutter, pieces=pieces,
+                      piece_size_mm=piece_size_mm, fresh=fresh, alone=alone)
     finally:
         if started:
             ray.shutdown()
+
+
+def _owner_options() -> dict[str, Any]:
+    """The owner runs on the driver's node, where the KB folder is (on a cluster too)."""
+    import ray
+    from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
+
+    here = ray.get_runtime_context().get_node_id()
+    return {"num_cpus": 1, "scheduling_strategy": NodeAffinitySchedulingStrategy(node_id=here, soft=False)}
+
+
+def _fleet(*, seeds: tuple[int, ...], trials: int, kb_dir: Path, clutter: str, pieces: str,
+           piece_size_mm: float, fresh: bool, alone: bool) -> dict[str, Any]:
+    """One fleet on the Ray this process is connected to."""
+    import ray
+
+    from grasper.fleet_figures import curve_summary
+    from grasper.sweep import SweepCell, _remote
+
+    cpus = ray.cluster_resources().get("CPU", 0)
+    if cpus < 2:
+        raise ValueError(f"the Ray cluster has {cpus:g} CPUs; a fleet needs at least 2, one for the KB's "
+                         "owner and one for a workcell at a time")
+    owner = ray.remote(**_owner_options())(KbOwner).remote(str(Path(kb_dir).resolve()), fresh)
+    # not retried: a workcell run again would repeat its trials against what it already taught the KB
+    cell = ray.remote(num_cpus=1, max_calls=1, max_retries=0)(_workcell)
+    refs = [cell.remote(owner, s, trials, clutter, pieces, piece_size_mm) for s in seeds]
+    # the first workcell's seed, alone from a fresh KB of its own: `grasper trials`, as a sweep's cell
+    alone_ref = _remote().remote(SweepCell(seeds[0], clutter, pieces, "grasper", trials, piece_size_mm)) \
+        if alone else None
+    records: list[dict[str, Any]] = []
+    failed: list[dict[str, Any]] = []
+    for seed, ref in zip(seeds, refs, strict=True):
+        try:
+            records += ray.get(ref)
+        except ray.exceptions.RayTaskError as err:  # reported, and the other workcells' records kept
+            failed.append({"workcell": seed, "error": str(err).strip().splitlines()[-1]})
+        except ray.exceptions.WorkerCrashedError as err:
+            failed.append({"workcell": seed, "error": f"the workcell's process died: {err}"})
+    alone_trials = ray.get(alone_ref)["trials"] if alone_ref is not None else None
+    prefs = ray.get(owner.preferences.remote())
+    learned_file = ray.get(owner.learned_file.remote())
+    events = ray.get(owner.events.remote())
+    ray.kill(owner)
     records.sort(key=lambda r: r["ended"])
     summary = {"fleet": curve_summary(records)}
     if alone_trials is not None:
-        summary[f"alone (workcell {seeds[0]})"] = curve_summary(alone_trials)
+        summary["alone"] = curve_summary(alone_trials)
     return {"seeds": list(seeds), "trials_per_workcell": trials, "clutter": clutter, "pieces": pieces,
+            "alone_workcell": seeds[0] if alone else None, "ray_cpus": cpus, "ray_nodes": len(ray.nodes()),
             "summary": summary, "trials": records, "preferences": [str(p) for p in prefs],
             "learned_file": learned_file, "events": events, "failed_workcells": failed}
 
 
-def curve_summary(trials: list[dict[str, Any]]) -> dict[str, Any]:
-    """Success, trials to a rolling 90 % (10 trials) and failures per mode of trials in order."""
-    from collections import Counter
+def run_fleets(*, seed: int, workcells: int, trials: int, repeats: int, kb_dir: Path, clutter: str = "low",
+               pieces: str = "train", piece_size_mm: float = 60.0, fresh: bool = True, alone: bool = True,
+               address: str | None = None) -> dict[str, Any]:
+    """`repeats` fleets of `workcells` one after another on one Ray, fleet r with the seeds
+    ``seed + r*workcells ..`` (none shared); the first learns into `kb_dir`, the others each into a
+    fresh KB of its own (a temporary folder); then the figures over them.  More than one fleet
+    needs `fresh`: the figures compare learning from the initial KB."""
+    import ray
 
-    from grasper.compare import failure_mode
-    from grasper.stats import trials_to_rolling
+    from grasper.fleet_figures import fleet_figures
+    from grasper.sweep import start_ray
 
-    ok = [bool(t["success"]) for t in trials]
-    modes = Counter(failure_mode(t["violation"]["expectation"]) for t in trials if t.get("violation"))
-    return {"trials": len(ok), "successes": sum(ok), "trials_to_rolling_90": trials_to_rolling(ok),
-            "failures_by_mode": dict(modes), "curve": ok}
+    if repeats < 1 or workcells < 1:
+        raise ValueError(f"need at least one fleet of at least one workcell, got {repeats} x {workcells}")
+    if repeats > 1 and not fresh:
+        raise ValueError("the figures over several fleets compare learning from the initial KB: start it fresh")
+    started = start_ray(address, workcells + 2)
+    fleets = []
+    try:
+        for r in range(repeats):
+            seeds = tuple(range(seed + r * workcells, seed + (r + 1) * workcells))
+            with tempfile.TemporaryDirectory(prefix="grasper-fleet-") as tmp:
+                kb = Path(kb_dir) if r == 0 else Path(tmp) / "kb"
+                kb.mkdir(exist_ok=True)
+                doc = _fleet(seeds=seeds, trials=trials, kb_dir=kb, clutter=clutter, pieces=pieces,
+                             piece_size_mm=piece_size_mm, fresh=fresh, alone=alone)
+            fleets.append(doc | ({"learned_file": None} if r else {}))  # a temporary KB's file is gone
+    finally:
+        if started:
+            ray.shutdown()
+    return {"config": {"seed": seed, "workcells": workcells, "trials": trials, "repeats": repeats,
+                       "clutter": clutter, "pieces": pieces, "piece_size_mm": piece_size_mm, "fresh": fresh,
+                       "alone": alone, "address": address},
+            "fleets": fleets, "figures": fleet_figures(fleets)}

@@ -32,8 +32,8 @@ from typing import Any
 
 from grasper.compare import CELL_ATTEMPTS, FIXED, LEARNING, paired_rows, summarize_rows
 
-__all__ = ["SweepConfig", "SweepCell", "METHODS", "cells_for", "run_sweep_cell", "run_sweep",
-           "compare_runs", "table_doc"]
+__all__ = ["SweepConfig", "SweepCell", "METHODS", "TASK_OPTIONS", "cells_for", "run_sweep_cell", "run_sweep",
+           "start_ray", "worker_scaling", "format_scaling", "compare_runs", "table_doc"]
 
 METHODS = ("grasper", "fixed", "guaranteed", "montecarlo", "tabular")
 _ROWS = {"grasper": LEARNING, "fixed": FIXED}  # the other methods' rows are their names
@@ -111,30 +111,40 @@ def run_sweep_cell(cell: SweepCell) -> dict[str, Any]:
 
 
 def _task(cell: SweepCell) -> dict[str, Any]:
-    """The body of the Ray task: quiet logging, then the cell."""
+    """The body of the Ray task: quiet logging, then the cell; with the process it ran in (its pid,
+    and whether SWI-Prolog was already embedded in it: never, with ``max_calls=1``)."""
+    preloaded = "janus_swi" in sys.modules
     logging.basicConfig(level=logging.ERROR)
-    return run_sweep_cell(cell)
+    return run_sweep_cell(cell) | {"process": {"pid": os.getpid(), "prolog_preloaded": preloaded}}
+
+
+# one CPU; a fresh worker process per cell (Prolog's state must not reach the next); retried on failure
+TASK_OPTIONS: dict[str, Any] = {"num_cpus": 1, "max_calls": 1, "max_retries": CELL_ATTEMPTS - 1,
+                                "retry_exceptions": True}
 
 
 def _remote() -> Any:
-    """The Ray remote function: one CPU, a fresh worker process per cell, retried on failure."""
+    """The Ray remote function of a cell (:data:`TASK_OPTIONS`)."""
     import ray
 
-    return ray.remote(num_cpus=1, max_calls=1, max_retries=CELL_ATTEMPTS - 1, retry_exceptions=True)(_task)
+    return ray.remote(**TASK_OPTIONS)(_task)
 
 
-def _start_ray(cfg: SweepConfig) -> bool:
-    """Connect to `cfg.address` or start Ray here; True if this call started (and must stop) it."""
+def start_ray(address: str | None, num_cpus: int) -> bool:
+    """Connect to the Ray cluster at `address`, or start a local Ray with `num_cpus` CPUs and no
+    dashboard; True if this call started Ray here (the caller then shuts it down).  Used by
+    `grasper sweep` and `grasper fleet` alike; a Ray already initialized in this process is used as is.
+    """
     import ray
 
     if ray.is_initialized():
         return False
-    quiet = {"include_dashboard": False, "log_to_driver": False, "logging_level": logging.WARNING}
-    if cfg.address:
-        ray.init(address=cfg.address, log_to_driver=False, logging_level=logging.WARNING)
+    if address:
+        ray.init(address=address, log_to_driver=False, logging_level=logging.WARNING)
     else:
         # "local": a new instance here, even if another Ray runs on this machine (or left its address)
-        ray.init(address="local", num_cpus=cfg.workers or os.cpu_count() or 1, **quiet)
+        ray.init(address="local", num_cpus=max(1, num_cpus), include_dashboard=False, log_to_driver=False,
+                 logging_level=logging.WARNING)
     return True
 
 
@@ -145,7 +155,7 @@ def run_sweep(cfg: SweepConfig) -> dict[str, Any]:
 
     cells = cells_for(cfg)
     t0 = time.perf_counter()
-    started = _start_ray(cfg)
+    started = start_ray(cfg.address, cfg.workers or os.cpu_count() or 1)
     ready_s = time.perf_counter() - t0
     try:
         remote = _remote()
@@ -182,12 +192,52 @@ def run_sweep(cfg: SweepConfig) -> dict[str, Any]:
     wall_s = time.perf_counter() - t0
     out = [done[i] for i in sorted(done)]
     cell_s = [c.pop("cell_s") for c in out]
+    processes = [c.pop("process") for c in out]
     runs = compare_runs(out)
     slots = cfg.workers or (os.cpu_count() or 1)
     return {"config": asdict(cfg), "cells": out, "rows": summarize_rows(runs), "paired": paired_rows(runs),
             "failed_cells": failed,
             "timing": {"wall_s": wall_s, "ray_start_s": ready_s, "cell_s": cell_s, "workers": slots,
-                       "overhead_per_task_s": _overhead(wall_s - ready_s, cell_s, slots) if not cfg.address else None}}
+                       "overhead_per_task_s": _overhead(wall_s - ready_s, cell_s, slots) if not cfg.address else None,
+                       "processes": processes}}
+
+
+def worker_scaling(cfg: SweepConfig, workers: Sequence[int] = (1, 2)) -> dict[str, Any]:
+    """The same grid on a local Ray of 1 and then 2 workers (by default): each run's wall time
+    (Ray's start included, and without it), overhead per task and mean cell time; the ratio of
+    the first run's wall time to the last's, and the same without Ray's start."""
+    if cfg.address:
+        raise ValueError("the worker scaling is measured on a local Ray, not on a cluster (`address`)")
+    runs = []
+    for w in workers:
+        t = run_sweep(SweepConfig(**(asdict(cfg) | {"workers": w, "progress": False})))
+        doc_t, failed = t["timing"], len(t["failed_cells"])
+        runs.append({"workers": w, "wall_s": doc_t["wall_s"], "ray_start_s": doc_t["ray_start_s"],
+                     "tasks_s": doc_t["wall_s"] - doc_t["ray_start_s"],
+                     "overhead_per_task_s": doc_t["overhead_per_task_s"],
+                     "cell_s_mean": sum(doc_t["cell_s"]) / len(doc_t["cell_s"]) if doc_t["cell_s"] else None,
+                     "failed_cells": failed,  # and what the cells did, to tell a sound run from a broken one
+                     "trials_run": sum(len(c["trials"]) for c in t["cells"]),
+                     "successes": sum(sum(bool(x["success"]) for x in c["trials"]) for c in t["cells"]),
+                     "trial_errors": sum(sum(bool(x.get("error")) for x in c["trials"]) for c in t["cells"])})
+    first, last = runs[0], runs[-1]
+    return {"cells": len(cells_for(cfg)), "seeds": list(cfg.seeds), "trials": cfg.trials,
+            "clutter": list(cfg.clutter), "methods": list(cfg.methods), "runs": runs,
+            "ratio": first["wall_s"] / last["wall_s"], "tasks_ratio": first["tasks_s"] / last["tasks_s"]}
+
+
+def format_scaling(s: dict[str, Any]) -> str:
+    """One paragraph: the ratio and each run's wall time and overhead per task."""
+    runs = "; ".join(f"{r['workers']} worker{'s' if r['workers'] > 1 else ''} {r['wall_s']:.1f} s (Ray ready in "
+                     f"{r['ray_start_s']:.1f} s, overhead {r['overhead_per_task_s']:.1f} s a task, cells "
+                     f"{r['cell_s_mean']:.1f} s)" for r in s["runs"])
+    failed = sum(r["failed_cells"] for r in s["runs"])
+    errors = sum(r["trial_errors"] for r in s["runs"])
+    ok = "; ".join(f"{r['successes']}/{r['trials_run']}" for r in s["runs"])
+    return (f"sweep on Ray, {s['cells']} cells (seeds {','.join(map(str, s['seeds']))} x {','.join(s['methods'])}, "
+            f"{s['trials']} trials): wall-time ratio {s['ratio']:.2f} (without Ray's start {s['tasks_ratio']:.2f}); "
+            f"{runs}; trials held {ok}" + (f"; {failed} FAILED CELL(S)" if failed else "")
+            + (f"; {errors} TRIAL ERROR(S)" if errors else ""))
 
 
 def _overhead(tasks_s: float, cell_s: Sequence[float], slots: int) -> float:

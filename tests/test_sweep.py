@@ -114,6 +114,18 @@ def test_sweep_cells_equal_grasper_trials_and_survive_a_killed_worker(tmp_path: 
     assert 0.0 <= t["overhead_per_task_s"] and sum(t["cell_s"]) <= 2 * t["wall_s"]
 
 
+def test_each_cell_runs_in_a_fresh_worker_process() -> None:
+    """Two cells on one worker run one after the other, each in a process of its own in which
+    SWI-Prolog was never embedded before (``max_calls=1``); a reused worker would show the
+    first cell's pid and its embedded Prolog to the second."""
+    cfg = SweepConfig(seeds=(1, 2), trials=1, clutter=("low",), methods=("fixed",), workers=1, progress=False)
+    doc = run_sweep(cfg)
+    assert doc["failed_cells"] == [] and len(doc["cells"]) == 2
+    first, second = doc["timing"]["processes"]
+    assert first["pid"] != second["pid"], "the second cell ran in the first cell's worker process"
+    assert not first["prolog_preloaded"] and not second["prolog_preloaded"]
+
+
 def test_sweep_config_refuses_an_unknown_method() -> None:
     with pytest.raises(ValueError, match="methods"):
         SweepConfig(methods=("grasper", "bogus"))

@@ -80,6 +80,7 @@ RUNNER_MODULES = {
     "grasper.experiment",
     "grasper.explain",
     "grasper.fleet",            # `grasper fleet`: workcells and the KB's owner on Ray
+    "grasper.fleet_figures",    # the fleet against one workcell alone, over several fleets
     "grasper.explain_bench",    # GRASPER vs Monte-Carlo explanation time, planning drift
     "grasper.paths",            # up-front checks of a run's output paths and KB folder
     "grasper.rtx.bench",
