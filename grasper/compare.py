@@ -269,6 +269,30 @@ def failure_mode(expectation: str) -> str:
     return _NUMBER.sub("#", expectation)
 
 
+def reversals(trials: Sequence[dict[str, Any]]) -> dict[str, int]:
+    """How often each parameter reversed direction within one context over a run's trials.
+
+    Keys are ``"<parameter> <context>"`` (context "" everywhere); a reversal is a tuning
+    whose direction differs from the previous tuning of the same parameter in the same
+    context.
+
+    >>> reversals([{"tuned": [{"parameter": "w", "direction": "increase"}]},
+    ...            {"tuned": [{"parameter": "w", "direction": "decrease"}]},
+    ...            {"tuned": [{"parameter": "w", "direction": "increase", "context": "c"}]}])
+    {'w': 1, 'w c': 0}
+    """
+    last: dict[str, str] = {}
+    count: dict[str, int] = {}
+    for t in trials:
+        for tu in t.get("tuned", []):
+            key = f"{tu['parameter']} {tu.get('context', '')}".strip()
+            if key in last and last[key] != tu["direction"]:
+                count[key] = count.get(key, 0) + 1
+            count.setdefault(key, 0)
+            last[key] = tu["direction"]
+    return count
+
+
 def _row_key(r: dict[str, Any]) -> tuple[str, str]:
     return r["group"], r["row"]
 
@@ -309,6 +333,7 @@ def summarize_rows(results: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
             "trials_to_rolling_90": to90,
             "preferences_learned": [r["summary"]["preferences_learned"] for r in runs],
             "tunings": [sum(len(t["tuned"]) for t in r["trials"]) for r in runs],
+            "max_reversals_in_one_context": [max(reversals(r["trials"]).values(), default=0) for r in runs],
             "unexplained": sum(bool(t.get("unexplained")) for t in trials),
             "refusals": sum(t["refused"] is not None for t in trials),
             "errors": sum(t.get("error") is not None for t in trials),
@@ -375,8 +400,8 @@ def format_table(doc: dict[str, Any]) -> str:
              + (f", {c['transfer_trials'] or c['trials']} on the {c['transfer']} pieces" if c["transfer"] else ""),
              ""]
     head = (f"{'run':36s} {'trials':>6s} {'success [95% Wilson]':>22s} {'1st half':>8s} {'2nd half':>8s} "
-            f"{'to 90%':>10s} {'viol.':>5s} {'max/exp':>7s} {'prefs':>5s} {'tunings':>7s} {'unexpl.':>7s} {'refused':>7s} "
-            f"{'errors':>6s}")
+            f"{'to 90%':>10s} {'viol.':>5s} {'max/exp':>7s} {'prefs':>5s} {'tunings':>7s} {'rev.':>4s} {'unexpl.':>7s} "
+            f"{'refused':>7s} {'errors':>6s}")
     for g in dict.fromkeys(r["group"] for r in doc["rows"]):
         lines += [f"-- {g}", head]
         for r in (r for r in doc["rows"] if r["group"] == g):
@@ -384,10 +409,11 @@ def format_table(doc: dict[str, Any]) -> str:
             worst = max(r["max_violations_of_one_expectation_per_run"].values(), default=0)
             prefs = sum(r["preferences_learned"]) / len(r["preferences_learned"])
             tunings = sum(r["tunings"]) / len(r["tunings"])
+            rev = max(r.get("max_reversals_in_one_context", [0]), default=0)
             lines.append(f"{r['row']:36s} {r['trials']:6d} {_pct(r['success_rate']):>5s} [{_pct(lo):>4s}, {_pct(hi):>4s}]"
                          f"       {_pct(r['success_rate_first_half']):>8s} {_pct(r['success_rate_last_half']):>8s} "
                          f"{_to90(r['trials_to_rolling_90']):>10s} {r['violations']:5d} {worst:7d} {prefs:5.1f} "
-                         f"{tunings:7.1f} {r['unexplained']:7d} {r['refusals']:7d} {r['errors']:6d}")
+                         f"{tunings:7.1f} {rev:4d} {r['unexplained']:7d} {r['refusals']:7d} {r['errors']:6d}")
         for r in (r for r in doc["rows"] if r["group"] == g):
             if r["failures_by_expectation"]:
                 exp = ", ".join(f"{n} x {e}" for e, n in sorted(r["failures_by_expectation"].items(), key=lambda kv: -kv[1]))
@@ -398,7 +424,8 @@ def format_table(doc: dict[str, Any]) -> str:
         lines.append("")
     lines += ["columns: success pooled over seeds; to 90% = trials to a rolling 90% over 10 trials (median over",
               "  the seeds that reached it); viol. = violated expectations; max/exp = most violations of one",
-              "  failure mode (expectation, numbers as #) in one run; prefs, tunings = per run (mean); unexpl. = violations nothing explained", ""]
+              "  failure mode (expectation, numbers as #) in one run; prefs, tunings = per run (mean); rev. = most",
+              "  reversals of one parameter's direction in one context in one run; unexpl. = violations nothing explained", ""]
     for f in doc.get("failed_cells", []):
         lines.append(f"FAILED CELL (not in the rows): seed {f['seed']} {', '.join(f['rows'])} after "
                      f"{f['attempts']} attempts: {f['error']}")

@@ -204,7 +204,9 @@ def refine(kb: KnowledgeBase, plan: Plan, index: int, record: TrialRecord, timin
     t0 = time.perf_counter()
     refinement = kb.refine(plan, v.step, v.readings, f"t{index}")
     timings["tuning"] = _ms(t0)
-    record.tuned = [{"parameter": p, "direction": d} for p, d in refinement.tuned]
+    contexts = refinement.contexts or ("",) * len(refinement.tuned)
+    record.tuned = [{"parameter": p, "direction": d, "context": c}
+                    for (p, d), c in zip(refinement.tuned, contexts, strict=True)]
     record.preferences_posted = list(refinement.preferences)
     record.tuning_proof_id = refinement.tuning_id
     record.unexplained = refinement.unexplained

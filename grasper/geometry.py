@@ -37,6 +37,9 @@ __all__ = [
     "min_span",
     "closest_distance",
     "face_pairs",
+    "neighbour_side",
+    "grasp_site",
+    "clear_shift",
     "polygon_problem",
 ]
 
@@ -178,6 +181,159 @@ def closest_distance(
     except GEOSException as err:
         raise GeometryError(f"closest_distance: GEOS failed on the neighbours: {err}") from err
     return round(best, 6)
+
+
+def _clipped_parts(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float, band_mm: float,
+                   du: float = 0.0, dv: float = 0.0) -> npt.NDArray[np.object_]:
+    """The polygons in the grasp frame of ``(x, y, angle_deg)`` moved by ``(-du, -dv)`` (the
+    frame's origin moved to ``(du, dv)``), clipped to the pad band; empty parts dropped."""
+    moved = _in_grasp_frame(polygons, x, y, angle_deg)
+    if du or dv:
+        moved = shapely.transform(moved, lambda c: c - np.array([du, dv]))
+    clipped = shapely.intersection(moved, _band(band_mm))
+    return clipped[~shapely.is_empty(clipped)]
+
+
+def neighbour_side(
+    others: Sequence[Vertices], x: float, y: float, angle_deg: float, band_mm: float
+) -> tuple[int, int]:
+    """``(su, sv)``: on which side of the grasp point the nearest other object in the pad
+    band lies, along the closing axis (``su``) and along the faces (``sv``), each +1 or -1
+    (+1 if no object is in the band, or it lies across the axis).  Moving away from that
+    object is moving by ``-su`` along ``u`` and ``-sv`` along ``v``.
+
+    >>> neighbour_side([[(30, 2), (40, 2), (40, 12), (30, 12)]], 0, 0, 0, 20)
+    (1, 1)
+    >>> neighbour_side([[(-40, -12), (-30, -12), (-30, -2), (-40, -2)]], 0, 0, 0, 20)
+    (-1, -1)
+    >>> neighbour_side([], 0, 0, 0, 20)
+    (1, 1)
+
+    Raises:
+        GeometryError: the input is not as the module doc says, or GEOS failed on it.
+    """
+    polygons = [_polygon(v, f"neighbour_side: neighbour {k + 1} of {len(others)}") for k, v in enumerate(others)]
+    x, y, angle_deg = _number("x", x), _number("y", y), _number("angle_deg", angle_deg)
+    band_mm = _band_mm(band_mm)
+    if not polygons:
+        return (1, 1)
+    try:
+        hits = _clipped_parts(polygons, x, y, angle_deg, band_mm)
+        if len(hits) == 0:
+            return (1, 1)
+        axis = LineString([(0.0, -band_mm / 2.0), (0.0, band_mm / 2.0)])
+        nearest = hits[int(np.argmin(shapely.distance(hits, axis)))]
+        minu, minv, maxu, maxv = nearest.bounds
+        centre = nearest.centroid
+    except GEOSException as err:
+        raise GeometryError(f"neighbour_side: GEOS failed on the neighbours: {err}") from err
+    su = 1 if (minu + maxu) >= 0.0 else -1
+    sv = 1 if centre.y >= 0.0 else -1
+    return (su, sv)
+
+
+def grasp_site(
+    vertices: Vertices, others: Sequence[Vertices], x: float, y: float, angle_deg: float,
+    band_mm: float, su: int, sv: int, shift_mm: float, offset_mm: float,
+) -> tuple[float, float, float, float]:
+    """Clearances of a grasp moved away from the nearest neighbour (:func:`neighbour_side`'s
+    ``su``, ``sv``) by ``shift_mm`` along the faces and ``offset_mm`` along the closing axis.
+
+    The pads' centre is at ``(-su * offset_mm, -sv * shift_mm)`` in the grasp frame of
+    ``(x, y, angle_deg)``.  Returns ``(near, far, near_gap, far_gap)`` measured from that
+    centre along the closing axis within the pad band: the object's extent toward the
+    neighbour's side (``su``) and away from it (mm, >= 0; 0 if the object misses the band),
+    and the distance to the nearest other object on each of those sides
+    (``NO_NEIGHBOUR_MM`` if none; 0 on both if one lies across the centre).
+
+    >>> sq = [(-10, -5), (10, -5), (10, 5), (-10, 5)]
+    >>> nb = [(30, 2), (40, 2), (40, 12), (30, 12)]
+    >>> grasp_site(sq, [nb], 0, 0, 0, 20, 1, 1, 0, 0)
+    (10.0, 10.0, 30.0, 1000000.0)
+    >>> grasp_site(sq, [nb], 0, 0, 0, 20, 1, 1, 0, 4)   # 4 mm away along the closing axis
+    (14.0, 6.0, 34.0, 1000000.0)
+    >>> grasp_site(sq, [nb], 0, 0, 0, 20, 1, 1, 13, 0)  # 13 mm along the faces: out of band
+    (10.0, 10.0, 1000000.0, 1000000.0)
+
+    Raises:
+        GeometryError: the input is not as the module doc says, or GEOS failed on it.
+    """
+    poly = _polygon(vertices, "grasp_site: the object")
+    polygons = [_polygon(v, f"grasp_site: neighbour {k + 1} of {len(others)}") for k, v in enumerate(others)]
+    x, y, angle_deg = _number("x", x), _number("y", y), _number("angle_deg", angle_deg)
+    band_mm = _band_mm(band_mm)
+    shift, offset = _number("shift_mm", shift_mm), _number("offset_mm", offset_mm)
+    if su not in (1, -1) or sv not in (1, -1):
+        raise GeometryError(f"grasp_site: `su` and `sv` must be 1 or -1, got {su!r}, {sv!r}")
+    du, dv = -su * offset, -sv * shift
+    try:
+        body = _clipped_parts([poly], x, y, angle_deg, band_mm, du, dv)
+        parts = _clipped_parts(polygons, x, y, angle_deg, band_mm, du, dv) if polygons else []
+        spans = [p.bounds for p in parts]
+    except GEOSException as err:
+        raise GeometryError(f"grasp_site: GEOS failed: {err}") from err
+    if len(body):
+        minu, _, maxu, _ = body[0].bounds
+        plus, minus = max(0.0, maxu), max(0.0, -minu)
+    else:
+        plus = minus = 0.0
+    gap_plus = gap_minus = NO_NEIGHBOUR_MM
+    for lo, _, hi, _ in spans:
+        if lo >= 0.0:
+            gap_plus = min(gap_plus, lo)
+        elif hi <= 0.0:
+            gap_minus = min(gap_minus, -hi)
+        else:
+            gap_plus = gap_minus = 0.0
+    near, far = (plus, minus) if su == 1 else (minus, plus)
+    near_gap, far_gap = (gap_plus, gap_minus) if su == 1 else (gap_minus, gap_plus)
+    return (round(near, 6), round(far, 6), round(near_gap, 6), round(far_gap, 6))
+
+
+def clear_shift(
+    others: Sequence[Vertices], x: float, y: float, angle_deg: float, band_mm: float,
+    sv: int, margin_mm: float, max_shift_mm: float,
+) -> float:
+    """The shift along the faces, away from the nearest other object in the pad band
+    (side ``sv`` of :func:`neighbour_side`), that takes the band off that object with
+    ``margin_mm`` to spare, capped at ``max_shift_mm``; 0 if no object is in the band or
+    even ``max_shift_mm`` cannot take the band off it.
+
+    >>> nb = [(30, 2), (40, 2), (40, 12), (30, 12)]
+    >>> clear_shift([nb], 0, 0, 0, 20, 1, 3, 20)   # band edge at v = 10 -> -2, plus 3
+    11.0
+    >>> clear_shift([nb], 0, 0, 0, 20, 1, 3, 5)    # 8 mm needed, only 5 allowed
+    0.0
+    >>> clear_shift([], 0, 0, 0, 20, 1, 3, 20)
+    0.0
+
+    Raises:
+        GeometryError: the input is not as the module doc says, or GEOS failed on it.
+    """
+    polygons = [_polygon(v, f"clear_shift: neighbour {k + 1} of {len(others)}") for k, v in enumerate(others)]
+    x, y, angle_deg = _number("x", x), _number("y", y), _number("angle_deg", angle_deg)
+    band_mm = _band_mm(band_mm)
+    margin, cap = _number("margin_mm", margin_mm), _number("max_shift_mm", max_shift_mm)
+    if sv not in (1, -1):
+        raise GeometryError(f"clear_shift: `sv` must be 1 or -1, got {sv!r}")
+    if not polygons:
+        return 0.0
+    try:
+        moved = _in_grasp_frame(polygons, x, y, angle_deg)
+        clipped = shapely.intersection(moved, _band(band_mm))
+        inside = ~shapely.is_empty(clipped)
+        if not inside.any():
+            return 0.0
+        axis = LineString([(0.0, -band_mm / 2.0), (0.0, band_mm / 2.0)])
+        k = np.flatnonzero(inside)[int(np.argmin(shapely.distance(clipped[inside], axis)))]
+        _, vmin, _, vmax = moved[k].bounds
+    except GEOSException as err:
+        raise GeometryError(f"clear_shift: GEOS failed on the neighbours: {err}") from err
+    need = band_mm / 2.0 - vmin if sv == 1 else band_mm / 2.0 + vmax
+    need = max(0.0, need)
+    if need > cap:
+        return 0.0
+    return round(min(cap, need + margin), 6)
 
 
 def _unit(dx: float, dy: float) -> tuple[float, float]:

@@ -163,6 +163,8 @@ class Refinement:
     tuned (``tuned == ()``, ``tuning_id is None``) and ``notes`` says why.
     ``suspect_ranking`` has one line per test the tuner ranked (margin, error bound,
     margin/bound, most suspect first) whenever it had to rank them; else it is empty.
+    ``contexts`` gives, for each entry of ``tuned``, the context its preference holds in
+    ("" everywhere; e.g. "where L_high - L_low =< 40 (tight)").
     """
 
     tuning_id: str | None
@@ -175,11 +177,13 @@ class Refinement:
     learned_file: Path
     unexplained: bool = False
     suspect_ranking: tuple[str, ...] = ()
+    contexts: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
 class Preference:
-    """A learned preference <low, high, relation> with its origin."""
+    """A learned preference <low, high, relation> with its origin and the context it holds in
+    (``context``: "" everywhere, else e.g. "where L_high - L_low =< 40 (tight)")."""
 
     parameter: str
     id: str
@@ -190,6 +194,7 @@ class Preference:
     trial: str
     expectation: str
     tuning_id: str
+    context: str = ""
 
 
 @dataclass(frozen=True, slots=True)
@@ -392,7 +397,8 @@ class KnowledgeBase:
             target=d["target"],
             tuning_proof_text=d["tuning_text"],
             tuning_proof_graph=_graph(d["tuning_graph"]),
-            tuned=tuple((p, dr) for p, dr in d["tuned"]),
+            tuned=tuple((p, dr) for p, dr, _ in d["tuned"]),
+            contexts=tuple(str(c) for _, _, c in d["tuned"]),
             preferences=tuple(d["preferences"]),
             notes=tuple(d["notes"]),
             learned_file=Path(d["learned_file"]),

@@ -188,8 +188,8 @@ def validate_results(document: dict[str, Any]) -> list[str]:
         elif v is not None and not {"step", "expectation", "readings"} <= set(v):
             problems.append(f"trials[{i}].violation lacks step/expectation/readings")
         for tu in t.get("tuned", []):
-            if set(tu) != {"parameter", "direction"}:
-                problems.append(f"trials[{i}].tuned entry {tu!r} is not {{parameter, direction}}")
+            if not {"parameter", "direction"} <= set(tu) <= {"parameter", "direction", "context"}:
+                problems.append(f"trials[{i}].tuned entry {tu!r} is not {{parameter, direction[, context]}}")
     summary = document.get("summary", {})
     for key in _SUMMARY_KEYS:
         if key not in summary:

@@ -7,6 +7,7 @@
             parameter_bounds/4,         % ?Name, ?Goal, ?Low, ?High
             context_quantity/5,         % ?Name, ?Goal, ?QName, ?Value, ?Body
             parameter_candidates/3,     % ?Name, ?Goal, ?Candidate
+            parameter_field/4,          % ?Name, ?Goal, ?Key, ?Value
             % Declarations of the foreign (geometry) predicates
             data_approximate/2,         % +Goal, -Quantity
             data_approximation_bound/3, % +Goal, +Quantity, -Bound
@@ -21,9 +22,10 @@
 :- dynamic
     face_pair_memo_/10,     % Generation, O, F1, F2, Angle, Overlap, Sep, X, Y, A
     face_pairs_done_/2,     % Generation, O
-    span_memo_/8,           % Generation, O, X, Y, A, Band, Left, Right
-    distance_memo_/7,       % Generation, O, X, Y, A, Band, Radius
-    memo_generation_/1,     % Generation of the span and distance memos
+    side_memo_/8,           % Generation, O, X, Y, A, Band, Su, Sv
+    site_memo_/14,          % Generation, O, X, Y, A, Band, Su, Sv, S, Off, Near, Far, NearGap, FarGap
+    clear_memo_/10,         % Generation, O, X, Y, A, Band, Sv, Margin, MaxS, Shift
+    memo_generation_/1,     % Generation of the side, site and clear memos
     error_bound_cache_/2.   % Unit, Bound (grasper.perception.error_bounds)
 
 /** <module> The grasping domain theory
@@ -39,16 +41,21 @@ only when a failure is explained) and its qualitative influences
 Thresholds are named facts with their units.
 
 The plan: choose a face pair (parameter grasp_faces), compute the grasp
-point and closing angle, choose the opening (parameter opening_width),
-check the descent is collision free (object and neighbours), that the
-fingers surround the object (every vertex between the two faces) and that
-the grasp is stable (face angle), then the operators with their monitors
-(the paper's Figure 7 form: record, expectation, termination,
-justification).
+point (X0, Y0: midway between the faces, centred on their overlap) and the
+closing angle, find on which side the nearest neighbour in the pads' band
+lies, choose how far to move the pads away from it along the faces (the
+shift) and along the closing axis (the offset), and the opening; check the
+descent is collision free (object and neighbours, on each pad's side), that
+the fingers surround the object (every vertex between the two faces) and
+that the grasp is stable (face angle, face overlap, pad contact), then the
+operators with their monitors (the paper's Figure 7 form: record,
+expectation, termination, justification).  The plan parameters, their
+bounds and contexts are declared in kb/parameters.pl.
 
-Grasp frame: closing axis u at angle A through (X, Y); the pads' inner faces
-sit at u = -W/2 and u = +W/2, each 8 mm thick (gripper_perp_width) and 20 mm
-wide along the faces (finger_parallel_width).
+Grasp frame: closing axis u at angle A through (X0, Y0), v along the faces;
+the pads' centre is moved to u = -Su*Off, v = -Sv*S, and their inner faces
+sit W/2 either side of it along u, each 8 mm thick (gripper_perp_width) and
+20 mm wide along the faces (finger_parallel_width).
 */
 
 :- include(parameters).
@@ -61,6 +68,9 @@ monitor_force_limit(30).                % zed CURRENT_FORCE during descent, driv
 finger_overlap_limit_mm(0.0).           % object may reach this far past a pad's inner face
 max_face_angle_deg(60.0).               % faces further from parallel are not a grasp pair
 min_face_overlap_mm(5.0).               % faces must overlap this much along the faces
+min_pad_contact_mm(5.0).                % each pad must bear on the faces over this length
+max_closing_offset_mm(12.0).            % the pads' centre may move this far along the closing axis
+shift_clearance_mm(3.0).                % a shift off a neighbour leaves this much between band and neighbour
 surround_tolerance_mm(2.0).             % vertices may lie this far outside the face lines
 safe_height_mm(40.0).                   % finger-tip height for moves above the pieces
 piece_thickness_mm(6.0).                % laminar pieces
@@ -80,18 +90,27 @@ hold_opening_change_limit_mm(2.0).      % opening change allowed while lifting/h
 
 rule(grasp_object, grasp_object(G, O),
      [ gripper(G), target(O), object(O),
-       grasp_configuration(G, O, F1, F2, Ang, X, Y, A, Sep, W),
-       safe_descent(G, O, X, Y, A, W),
-       secure_grasp(G, O, F1, F2, Ang, X, Y, A, Sep, W),
-       grasp_operators(G, O, F1, F2, Ang, X, Y, A, Sep, W)
+       grasp_configuration(G, O, F1, F2, Ang, X0, Y0, A, Su, Sv, S, Off,
+                           Xf, Yf, X, Y, Sep, W),
+       safe_descent(G, O, X0, Y0, A, Su, Sv, S, Off, W),
+       secure_grasp(G, O, F1, F2, Ang, Xf, Yf, A, S, Sep, W),
+       grasp_operators(G, O, F1, F2, Ang, X0, Y0, A, Su, Sv, S, Off,
+                       X, Y, Sep, W)
      ]).
 rule(grasp_configuration,
-     grasp_configuration(G, O, F1, F2, Ang, X, Y, A, Sep, W),
+     grasp_configuration(G, O, F1, F2, Ang, X0, Y0, A, Su, Sv, S, Off,
+                         Xf, Yf, X, Y, Sep, W),
      [ chosen_grasp_faces(G, O, F1, F2, Ang),
        grasp_faces_opposed(O, F1, F2, Ang),
        faces_fit_gripper(G, O, F1, F2, Sep),
-       grasp_pose(O, F1, F2, X, Y, A),
-       chosen_opening_width(G, X, Y, A, O, W)
+       grasp_pose(O, F1, F2, X0, Y0, A),
+       finger_parallel_width(G, B),
+       neighbour_side(O, X0, Y0, A, B, Su, Sv),
+       chosen_grasp_shift(G, O, F1, F2, X0, Y0, A, Su, Sv, S),
+       chosen_closing_offset(G, O, X0, Y0, A, Su, Sv, S, Off),
+       chosen_opening_width(G, O, X0, Y0, A, Su, Sv, S, Off, W),
+       grasp_point_at(X0, Y0, A, Su, Sv, S, 0, Xf, Yf),
+       grasp_point_at(X0, Y0, A, Su, Sv, S, Off, X, Y)
      ]).
 rule(grasp_face_candidate, grasp_face_candidate(G, O, F1, F2, Ang),
      [ face_pair(O, F1, F2, Ang),
@@ -109,22 +128,26 @@ rule(faces_fit_gripper, faces_fit_gripper(G, O, F1, F2, Sep),
      ]).
 rule(grasp_pose, grasp_pose(O, F1, F2, X, Y, A),
      [ grasp_point(O, F1, F2, X, Y), grasp_angle(O, F1, F2, A) ]).
-rule(safe_descent, safe_descent(G, O, X, Y, A, W),
+rule(safe_descent, safe_descent(G, O, X0, Y0, A, Su, Sv, S, Off, W),
      [ approach_clear(_Zs),
-       no_gripper_collision(G, X, Y, A, W, O)
+       no_gripper_collision(G, O, X0, Y0, A, Su, Sv, S, Off, W)
      ]).
 rule(approach_clear, approach_clear(Zs),
      [ safe_height_mm(Zs), piece_thickness_mm(Tk), lt(Tk, Zs) ]).
-rule(no_gripper_collision, no_gripper_collision(G, X, Y, A, W, O),
-     [ no_gripper_collision_object(G, X, Y, A, W, O),
-       no_gripper_collision_neighbours(G, X, Y, A, W, O)
+rule(no_gripper_collision, no_gripper_collision(G, O, X0, Y0, A, Su, Sv, S, Off, W),
+     [ no_gripper_collision_object(G, O, X0, Y0, A, Su, Sv, S, Off, W),
+       no_gripper_collision_neighbours(G, O, X0, Y0, A, Su, Sv, S, Off, W)
      ]).
-rule(no_gripper_collision_object, no_gripper_collision_object(G, X, Y, A, W, O),
+% The pads' centre is moved away from the nearest neighbour by the shift (along
+% the faces) and the offset (along the closing axis); each pad must clear the
+% object on its own side (near: the neighbour's side, far: the other).
+rule(no_gripper_collision_object,
+     no_gripper_collision_object(G, O, X0, Y0, A, Su, Sv, S, Off, W),
      [ finger_parallel_width(G, B),
-       min_span_for_object(O, X, Y, A, B, L, R),
+       object_extents(O, X0, Y0, A, B, Su, Sv, S, Off, Near, Far),
        half(W, H),
-       finger_clear_of_extent(L, H),
-       finger_clear_of_extent(R, H)
+       finger_clear_of_extent(Near, H),
+       finger_clear_of_extent(Far, H)
      ]).
 rule(finger_clear_of_extent, finger_clear_of_extent(Extent, H),
      [ dif(Extent, H, Intrusion),
@@ -132,17 +155,18 @@ rule(finger_clear_of_extent, finger_clear_of_extent(Extent, H),
        le(Intrusion, Limit)
      ]).
 rule(no_gripper_collision_neighbours,
-     no_gripper_collision_neighbours(G, X, Y, A, W, O),
+     no_gripper_collision_neighbours(G, O, X0, Y0, A, Su, Sv, S, Off, W),
      [ finger_parallel_width(G, B),
-       distance_to_closest_object(O, X, Y, A, B, Radius),
+       neighbour_gaps(O, X0, Y0, A, B, Su, Sv, S, Off, NearGap, FarGap),
        gripper_perp_width(G, T),
        half(W, H),
        sum(H, T, Outer),
-       le(Outer, Radius)
+       le(Outer, NearGap),
+       le(Outer, FarGap)
      ]).
-rule(secure_grasp, secure_grasp(G, O, F1, F2, Ang, X, Y, A, Sep, W),
-     [ fingers_surround_object(G, O, X, Y, A, Sep, W),
-       stable_grasp(O, F1, F2, Ang)
+rule(secure_grasp, secure_grasp(G, O, F1, F2, Ang, Xf, Yf, A, S, Sep, W),
+     [ fingers_surround_object(G, O, Xf, Yf, A, Sep, W),
+       stable_grasp(G, O, F1, F2, Ang, S)
      ]).
 rule(fingers_surround_object, fingers_surround_object(G, O, X, Y, A, Sep, W),
      [ surround_tolerance_mm(Tol),
@@ -180,11 +204,24 @@ rule(across_closing_axis, across_closing_axis(VX, VY, X, Y, C, S, V),
      [ dif(VX, X, DX), dif(VY, Y, DY), times(DY, C, PY), times(DX, S, PX),
        dif(PY, PX, V)
      ]).
-rule(stable_grasp, stable_grasp(O, F1, F2, Ang),
+% Stable: faces near enough parallel that they do not squeeze the piece out,
+% overlapping enough, and the pads, moved along the faces by the shift, still
+% bearing on them over enough of their width.
+rule(stable_grasp, stable_grasp(G, O, F1, F2, Ang, S),
      [ max_face_angle_deg(MaxAng), lt(Ang, MaxAng),
-       face_overlap(O, F1, F2, Ov), min_face_overlap_mm(MinOv), ge(Ov, MinOv)
+       face_overlap(O, F1, F2, Ov), min_face_overlap_mm(MinOv), ge(Ov, MinOv),
+       finger_parallel_width(G, B),
+       pad_face_contact(Ov, B, S, C),
+       min_pad_contact_mm(MinC), ge(C, MinC)
      ]).
-rule(grasp_operators, grasp_operators(G, O, F1, F2, Ang, X, Y, A, Sep, W),
+% The length of a pad (width B, centred S along the faces from the middle of
+% their overlap Ov) that lies on the overlap: min(B, Ov, (Ov + B)/2 - S).
+rule(pad_face_contact, pad_face_contact(Ov, B, S, C),
+     [ sum(Ov, B, OB), half(OB, HOB), dif(HOB, S, C1),
+       min(Ov, B, M), min(M, C1, C)
+     ]).
+rule(grasp_operators,
+     grasp_operators(G, O, F1, F2, Ang, X0, Y0, A, Su, Sv, S, Off, X, Y, Sep, W),
      [ safe_height_mm(Zs), grasp_tip_height_mm(Zg), lift_height_mm(Zl),
        hold_time_s(Th), monitor_force_limit(FL),
        close_opening_tolerance_mm(CT), hold_opening_change_limit_mm(HL),
@@ -193,16 +230,16 @@ rule(grasp_operators, grasp_operators(G, O, F1, F2, Ang, X, Y, A, Sep, W),
        operator(descend, [z_mm=Zg],
                 monitor([position(zed), force(zed)], lt(force(zed), FL),
                         le(position(zed), Zg),
-                        no_gripper_collision(G, X, Y, A, W, O))),
+                        no_gripper_collision(G, O, X0, Y0, A, Su, Sv, S, Off, W))),
        operator(close, [],
                 monitor([opening], near(opening, Sep, CT), stalled(gripper),
-                        stable_grasp(O, F1, F2, Ang))),
+                        stable_grasp(G, O, F1, F2, Ang, S))),
        operator(lift, [z_mm=Zl],
                 monitor([opening_change], le(opening_change, HL),
-                        ge(position(zed), Zl), stable_grasp(O, F1, F2, Ang))),
+                        ge(position(zed), Zl), stable_grasp(G, O, F1, F2, Ang, S))),
        operator(hold, [seconds=Th],
                 monitor([opening_change], le(opening_change, HL),
-                        elapsed(Th), stable_grasp(O, F1, F2, Ang)))
+                        elapsed(Th), stable_grasp(G, O, F1, F2, Ang, S)))
      ]).
 
                  /*******************************
@@ -231,6 +268,10 @@ leaf_(monitor_force_limit(_)).
 leaf_(finger_overlap_limit_mm(_)).
 leaf_(max_face_angle_deg(_)).
 leaf_(min_face_overlap_mm(_)).
+leaf_(min_pad_contact_mm(_)).
+leaf_(max_closing_offset_mm(_)).
+leaf_(shift_clearance_mm(_)).
+leaf_(neighbour_clear_shift(_, _, _, _, _, _, _, _, _)).
 leaf_(surround_tolerance_mm(_)).
 leaf_(safe_height_mm(_)).
 leaf_(piece_thickness_mm(_)).
@@ -239,8 +280,10 @@ leaf_(lift_height_mm(_)).
 leaf_(hold_time_s(_)).
 leaf_(close_opening_tolerance_mm(_)).
 leaf_(hold_opening_change_limit_mm(_)).
-leaf_(min_span_for_object(_, _, _, _, _, _, _)).
-leaf_(distance_to_closest_object(_, _, _, _, _, _)).
+leaf_(neighbour_side(_, _, _, _, _, _, _)).
+leaf_(object_extents(_, _, _, _, _, _, _, _, _, _, _)).
+leaf_(neighbour_gaps(_, _, _, _, _, _, _, _, _, _, _)).
+leaf_(grasp_point_at(_, _, _, _, _, _, _, _, _)).
 leaf_(face_pair(_, _, _, _)).
 leaf_(face_overlap(_, _, _, _)).
 leaf_(face_separation(_, _, _, _)).
@@ -265,8 +308,9 @@ operator(_, _, _).
 %   Quantity, an output of leaf Goal, is data-approximate (DA).
 
 data_approximate(vertex(_, _, X, Y), Q) :- member(Q, [X, Y]).
-data_approximate(min_span_for_object(_, _, _, _, _, L, R), Q) :- member(Q, [L, R]).
-data_approximate(distance_to_closest_object(_, _, _, _, _, R), R).
+data_approximate(object_extents(_, _, _, _, _, _, _, _, _, N, F), Q) :- member(Q, [N, F]).
+data_approximate(neighbour_gaps(_, _, _, _, _, _, _, _, _, N, F), Q) :- member(Q, [N, F]).
+data_approximate(neighbour_clear_shift(_, _, _, _, _, _, _, _, V), V).
 data_approximate(face_pair(_, _, _, Ang), Ang).
 data_approximate(face_overlap(_, _, _, Ov), Ov).
 data_approximate(face_separation(_, _, _, Sep), Sep).
@@ -305,10 +349,22 @@ error_bound_(Unit, B) :-
 %
 %   Qualitative influence of a foreign predicate: Q+(Out, In) (Sign `+`) or
 %   Q-(Out, In) (Sign `-`).  A wider pad band sees more of the object (its
-%   extents grow) and nearer neighbours (the distance shrinks).
+%   extents grow) and nearer neighbours (the gaps shrink).  Moving the pads'
+%   centre away from the nearest neighbour along the closing axis (the
+%   offset) moves it away from the object's edge on the far side and toward
+%   the edge on the neighbour's side, so the near extent and the near gap
+%   grow and the far extent and the far gap shrink; moving it along the
+%   faces (the shift) takes the band off the nearest neighbour, so the near
+%   gap grows.  The shift's effect on the object's extents depends on the
+%   outline and is not declared.
 
-influence(min_span_for_object(_, _, _, _, B, L, R), Out, B, +) :- member(Out, [L, R]).
-influence(distance_to_closest_object(_, _, _, _, B, R), R, B, -).
+influence(object_extents(_, _, _, _, B, _, _, _, _, N, F), Out, B, +) :- member(Out, [N, F]).
+influence(object_extents(_, _, _, _, _, _, _, _, Off, N, _), N, Off, +).
+influence(object_extents(_, _, _, _, _, _, _, _, Off, _, F), F, Off, -).
+influence(neighbour_gaps(_, _, _, _, B, _, _, _, _, N, F), Out, B, -) :- member(Out, [N, F]).
+influence(neighbour_gaps(_, _, _, _, _, _, _, S, _, N, _), N, S, +).
+influence(neighbour_gaps(_, _, _, _, _, _, _, _, Off, N, _), N, Off, +).
+influence(neighbour_gaps(_, _, _, _, _, _, _, _, Off, _, F), F, Off, -).
 
 %!  test_definition(+Goal, -Comparison) is semidet.
 %
@@ -316,49 +372,90 @@ influence(distance_to_closest_object(_, _, _, _, B, R), R, B, -).
 
 test_definition(_, _) :- fail.
 
-%!  min_span_for_object(+O, +X, +Y, +A, +Band, -Left, -Right) is det.
+%!  neighbour_side(+O, +X0, +Y0, +A, +Band, -Su, -Sv) is det.
 %
-%   Extent (mm) of O on each side of the grasp point along the closing axis
-%   at angle A, within the pad band of width Band (computed once per scene
-%   and arguments).
+%   Su, Sv (1 or -1): the side of the nearest other object in the pad band
+%   of the grasp at (X0, Y0) along the closing axis and along the faces
+%   (grasper.geometry:neighbour_side/5; computed once per scene and
+%   arguments).  The shift and the offset move away from it.
 
-min_span_for_object(O, X, Y, A, B, L, R) :-
+neighbour_side(O, X, Y, A, B, Su, Sv) :-
     scene_generation(N),
-    (   span_memo_(N, O, X, Y, A, B, L0, R0)
-    ->  true
-    ;   object_polygon(O, Vs),
-        py_call('grasper.geometry':min_span(Vs, X, Y, A, B), L0-R0),
-        remember_(N, span_memo_(N, O, X, Y, A, B, L0, R0))
-    ),
-    L = L0, R = R0.
-
-%!  distance_to_closest_object(+O, +X, +Y, +A, +Band, -Radius) is det.
-%
-%   Distance (mm) along the closing axis from the grasp point to the nearest
-%   other object in the pad band (1.0e6 if none; computed once per scene
-%   and arguments).
-
-distance_to_closest_object(O, X, Y, A, B, Radius) :-
-    scene_generation(N),
-    (   distance_memo_(N, O, X, Y, A, B, R0)
+    (   side_memo_(N, O, X, Y, A, B, Su0, Sv0)
     ->  true
     ;   other_polygons(O, Ps),
-        py_call('grasper.geometry':closest_distance(Ps, X, Y, A, B), R0),
-        remember_(N, distance_memo_(N, O, X, Y, A, B, R0))
+        py_call('grasper.geometry':neighbour_side(Ps, X, Y, A, B), Su0-Sv0),
+        remember_(N, side_memo_(N, O, X, Y, A, B, Su0, Sv0))
     ),
-    Radius = R0.
+    Su = Su0, Sv = Sv0.
 
-% The span and distance memos hold one scene generation: the first result
-% of a new one clears them.
+%!  object_extents(+O, +X0, +Y0, +A, +Band, +Su, +Sv, +S, +Off, -Near, -Far) is det.
+%!  neighbour_gaps(+O, +X0, +Y0, +A, +Band, +Su, +Sv, +S, +Off, -NearGap, -FarGap) is det.
+%
+%   From the pads' centre, moved from the grasp point (X0, Y0) by the shift
+%   S along the faces and the offset Off along the closing axis away from
+%   the nearest neighbour (Su, Sv), within the pad band: the object's
+%   extent (mm) toward the neighbour's side and away from it, and the
+%   distance to the nearest other object on each side (1.0e6 if none)
+%   (grasper.geometry:grasp_site/10, computed once per scene and arguments).
+
+object_extents(O, X, Y, A, B, Su, Sv, S, Off, Near, Far) :-
+    site_(O, X, Y, A, B, Su, Sv, S, Off, Near, Far, _, _).
+neighbour_gaps(O, X, Y, A, B, Su, Sv, S, Off, NearGap, FarGap) :-
+    site_(O, X, Y, A, B, Su, Sv, S, Off, _, _, NearGap, FarGap).
+
+site_(O, X, Y, A, B, Su, Sv, S, Off, Near, Far, NG, FG) :-
+    scene_generation(N),
+    (   site_memo_(N, O, X, Y, A, B, Su, Sv, S, Off, Near0, Far0, NG0, FG0)
+    ->  true
+    ;   object_polygon(O, Vs),
+        other_polygons(O, Ps),
+        py_call('grasper.geometry':grasp_site(Vs, Ps, X, Y, A, B, Su, Sv, S, Off),
+                -(Near0, Far0, NG0, FG0)),
+        remember_(N, site_memo_(N, O, X, Y, A, B, Su, Sv, S, Off, Near0, Far0, NG0, FG0))
+    ),
+    Near = Near0, Far = Far0, NG = NG0, FG = FG0.
+
+% The site memos hold one scene generation: the first result of a new one
+% clears them.
 remember_(N, Fact) :-
     (   memo_generation_(N)
     ->  true
-    ;   retractall(span_memo_(_, _, _, _, _, _, _, _)),
-        retractall(distance_memo_(_, _, _, _, _, _, _)),
+    ;   retractall(side_memo_(_, _, _, _, _, _, _, _)),
+        retractall(site_memo_(_, _, _, _, _, _, _, _, _, _, _, _, _, _)),
+        retractall(clear_memo_(_, _, _, _, _, _, _, _, _, _)),
         retractall(memo_generation_(_)),
         assertz(memo_generation_(N))
     ),
     assertz(Fact).
+
+%!  neighbour_clear_shift(+O, +X0, +Y0, +A, +Band, +Sv, +Margin, +MaxS, -V) is det.
+%
+%   V (mm) is the shift along the faces, away from the nearest neighbour
+%   in the pad band (side Sv), that takes the band off it with Margin to
+%   spare, at most MaxS; 0 if there is none or MaxS is not enough
+%   (grasper.geometry:clear_shift/8, computed once per scene and arguments).
+
+neighbour_clear_shift(O, X, Y, A, B, Sv, Margin, MaxS, V) :-
+    scene_generation(N),
+    (   clear_memo_(N, O, X, Y, A, B, Sv, Margin, MaxS, V0)
+    ->  true
+    ;   other_polygons(O, Ps),
+        py_call('grasper.geometry':clear_shift(Ps, X, Y, A, B, Sv, Margin, MaxS), V0),
+        remember_(N, clear_memo_(N, O, X, Y, A, B, Sv, Margin, MaxS, V0))
+    ),
+    V = V0.
+
+%!  grasp_point_at(+X0, +Y0, +A, +Su, +Sv, +S, +Off, -X, -Y) is det.
+%
+%   (X, Y) is the grasp point (X0, Y0) moved by S along the faces and Off
+%   along the closing axis at angle A (deg), away from the side (Su, Sv).
+
+grasp_point_at(X0, Y0, A, Su, Sv, S, Off, X, Y) :-
+    C is cos(A * pi / 180), Sn is sin(A * pi / 180),
+    Du is -Su * Off, Dv is -Sv * S,
+    X is X0 + Du * C - Dv * Sn,
+    Y is Y0 + Du * Sn + Dv * C.
 
 %!  face_pair(+O, ?F1, ?F2, -Angle) is nondet.
 %!  face_overlap(+O, +F1, +F2, -Overlap) is semidet.

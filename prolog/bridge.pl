@@ -218,14 +218,13 @@ params_dict_(PVs, D) :-
     findall(K-V, param_kv_(PVs, K, V), Pairs),
     dict_pairs(D, py, Pairs).
 
+% What the theory reports of each parameter (parameter_field/4), and the
+% pads' centre the plan moves to (its move_to step).
 param_kv_(PVs, K, V) :-
-    member(opening_width-chosen_opening_width(_, X, Y, A, _, W), PVs),
-    member(K-V, [opening_width_mm-W, grasp_x_mm-X, grasp_y_mm-Y,
-                 grasp_angle_deg-A]).
-param_kv_(PVs, K, V) :-
-    member(grasp_faces-chosen_grasp_faces(_, _, F1, F2, Ang), PVs),
-    format(string(FP), "~w-~w", [F1, F2]),
-    member(K-V, [face_pair-FP, face_angle_deg-Ang]).
+    theory_(T),
+    member(P-Goal, PVs),
+    catch(T:parameter_field(P, Goal, K, V0), error(existence_error(_, _), _), fail),
+    (   number(V0) -> V = V0 ; format(string(V), "~w", [V0]) ).
 
 %!  kb_check(+PlanId, +Step:integer, +Readings:list, -Verdict:dict) is det.
 %
@@ -239,7 +238,8 @@ kb_check(Id, Step, Readings, py{ok: @(Ok), expectation: E, step: Step}) :-
 %
 %   Tune after a violated expectation of Step, post the preferences and
 %   save the learned file.  Refinement has `tuning_id`, `target`,
-%   `tuning_text`, `tuning_graph`, `tuned` (list of `[Param, Direction]`),
+%   `tuning_text`, `tuning_graph`, `tuned` (list of `[Param, Direction,
+%   Context]`, Context the text of where the posted preference holds),
 %   `preferences` (texts of the posted ones), `notes`, `learned_file`,
 %   `unexplained` (boolean: no test under the justification was within
 %   its error bound, so nothing was tuned; grasper_tune) and
@@ -262,7 +262,10 @@ kb_refine(Id, Step, Readings, Trial, py{tuning_id: TId, target: Target,
     tuning_text(Tuning, Text),
     tuning_graph(Tuning, Ids, Ls, Es0), maplist(edge_, Es0, Es),
     (   Tuning = tuning(Tg, _, _, _) -> goal_label(Tg, Target) ; Target = "" ),
-    findall([P, D], member(posted(P, D, _), Posted), Tuned),
+    findall([P, D, C], ( member(posted(P, D, PId), Posted),
+                         grasper_params:preference_where(T, P, PId, W),
+                         grasper_params:where_text(W, C0),
+                         split_string(C0, "", " ", [C]) ), Tuned),
     findall(S, ( member(posted(P, _, PId), Posted),
                  pref_text_(T, P, PId, S) ), Prefs),
     kb_dir_(Dir),
@@ -271,25 +274,31 @@ kb_refine(Id, Step, Readings, Trial, py{tuning_id: TId, target: Target,
 pref_text_(T, P, PId, S) :-
     preference_intervals(T, P, Ints),
     member(preference(PId, Lo, Hi, R, _), Ints), !,
-    format(string(S), "~w ~w: <~q, ~q, ~w>", [P, PId, Lo, Hi, R]).
+    grasper_params:preference_where(T, P, PId, W),
+    grasper_params:where_text(W, WT),
+    format(string(S), "~w ~w: <~q, ~q, ~w>~s", [P, PId, Lo, Hi, R, WT]).
 
 %!  kb_preferences(-Preferences:list) is det.
 %
 %   Every preference as a dict: `parameter`, `id`, `low`, `high`,
 %   `relation`, `failure_point` (expression texts), `trial`,
-%   `expectation`, `tuning_id`.
+%   `expectation`, `tuning_id` and `context` (where it holds, "" for
+%   everywhere; grasper_params:where_text/2).
 
 kb_preferences(Ps) :-
     theory_(T),
     findall(D, pref_dict_(T, D), Ps).
 
 pref_dict_(T, py{parameter: P, id: Id, low: L, high: H, relation: R,
-                 failure_point: FP, trial: Tr, expectation: E, tuning_id: Tu}) :-
+                 failure_point: FP, trial: Tr, expectation: E, tuning_id: Tu,
+                 context: C}) :-
     T:parameter(P, _, _, _),
     preference_intervals(T, P, Ints),
     member(preference(Id, Lo, Hi, R, origin(trial(Tr0), expectation(E, _), tuning(Tu))), Ints),
     grasper_params:preference(T, P, Id, _, F, _),
     maplist(expr_text_, [Lo, Hi, F], [L, H, FP]),
+    grasper_params:preference_where(T, P, Id, W),
+    grasper_params:where_text(W, C0), split_string(C0, "", " ", [C]),
     term_string_(Tr0, Tr).
 
 expr_text_(E, S) :- format(string(S), "~q", [E]).

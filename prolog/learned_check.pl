@@ -36,13 +36,14 @@ those; an operator leaf must be an instance of an operator goal of the
 theory's rules whose variables stand for such data.
 
 learned_clause_check/2 checks one clause of each kind grasper_store writes
-(`learned_preference/5`, `learned_order/2`, `learned_generation/2`,
-`learned_rule/5`, `learned_plan/4`, `learned_tuning/3`) and refuses any
-other.  learned_set_problem/4 checks the clauses together (the consistency
+(`learned_preference/5`, `learned_context/3`, `learned_order/2`,
+`learned_generation/2`, `learned_rule/5`, `learned_plan/4`,
+`learned_tuning/3`) and refuses any other.  learned_set_problem/4 checks the clauses together (the consistency
 of what was learned): no id twice, every `learned_order` names exactly the
 preferences of its parameter, every preference names a tuning the file
-holds, regenerated rules only for parameters with preferences, no
-preference twice, no preference whose interval is empty by construction
+holds, every context names a preference of its parameter (once),
+regenerated rules only for parameters with preferences, no
+preference twice (the same relation, failure point and context), no preference whose interval is empty by construction
 (increasing at `l_high`, decreasing at `l_low`), and, where failure points
 and bounds are numbers (discrete parameters), the order of grasper_params
 (by value, increasing before decreasing) and every failure point within the
@@ -90,6 +91,14 @@ clause_check_(learned_preference(P, Id, R, F, O), T) :- !,
     ),
     expression_(T, P, F),
     origin_(O).
+clause_check_(learned_context(P, Id, W), T) :- !,
+    parameter_(T, P), id_(Id),
+    (   nonvar(W), W = where(room, Rel, B), memberchk(Rel, [=<, >]),
+        number(B), B >= 0, B =< 1.0e12
+    ->  true
+    ;   reject_(preference_context, W,
+                "a context is where(room, =< or >, Bound) with a number Bound >= 0")
+    ).
 clause_check_(learned_order(P, Ids), T) :- !,
     parameter_(T, P),
     (   is_list(Ids) -> maplist(id_, Ids)
@@ -130,7 +139,7 @@ clause_check_(learned_tuning(Id, Trial, Tuning), _) :- !,
     ).
 clause_check_(Clause, _) :-
     reject_(learned_clause, Clause,
-            "not a clause of a learned file (learned_preference/5, learned_order/2, learned_generation/2, learned_rule/5, learned_plan/4, learned_tuning/3)").
+            "not a clause of a learned file (learned_preference/5, learned_context/3, learned_order/2, learned_generation/2, learned_rule/5, learned_plan/4, learned_tuning/3)").
 
 reject_(Kind, Culprit, Why) :-
     throw(error(domain_error(Kind, Culprit),
@@ -355,6 +364,13 @@ set_problem_(_, Lined, _, Line, Message) :-
     format(string(Message), "~w id ~q is used twice (lines ~d and ~d)",
            [Kind, Id1, First, Line]).
 set_problem_(_, Lined, index(Prefs, _, _, _), Line, Message) :-
+    member(Line-learned_context(P, Id, _), Lined),
+    \+ ord_memberchk(P-Id, Prefs),
+    !,
+    format(string(Message),
+           "learned_context of ~w names ~q, which is no preference of ~w",
+           [P, Id, P]).
+set_problem_(_, Lined, index(Prefs, _, _, _), Line, Message) :-
     member(Line-learned_order(P, Ids), Lined),
     member(Id, Ids),
     \+ ord_memberchk(P-Id, Prefs),
@@ -397,12 +413,14 @@ set_problem_(_, Lined, _, Line, Message) :-
            "preference ~q of ~w is ~w at ~w: its interval is empty",
            [Id, P, R, F]).
 set_problem_(_, Lined, _, Line, Message) :-
-    findall(k(P, R, F)-(L-Id),
-            member(L-learned_preference(P, Id, R, F, _), Lined), Keyed0),
+    findall(k(P, R, F, W)-(L-Id),
+            ( member(L-learned_preference(P, Id, R, F, _), Lined),
+              (   memberchk(_-learned_context(P, Id, W0), Lined) -> W = W0 ; W = none ) ),
+            Keyed0),
     keysort(Keyed0, Keyed),
     append(_, [K1-(L1-Id1), K2-(L2-Id2)|_], Keyed), K1 =@= K2,
     !,
-    K1 = k(P, R, F),
+    K1 = k(P, R, F, _),
     Line is max(L1, L2),
     format(string(Message),
            "preferences ~q and ~q are the same ~w preference of ~w at ~q",
@@ -417,6 +435,7 @@ id_kind_(rule, learned_rule(_, Id, _, _, _), Id).
 id_kind_(plan, learned_plan(Id, _, _, _), Id).
 id_kind_(tuning, learned_tuning(Id, _, _), Id).
 id_kind_('learned_order parameter', learned_order(Id, _), Id).
+id_kind_('learned_context preference', learned_context(_, Id, _), Id).
 id_kind_('learned_generation parameter', learned_generation(Id, _), Id).
 
 empty_by_construction_(increasing, l_high).

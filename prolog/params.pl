@@ -4,7 +4,12 @@
             regenerate_rules/2,         % +Theory, +Param
             % Preferences
             post_preference/7,          % +Theory, +Param, +Relation, +FailPoint, +Context, +Origin, -Id
+            post_preference/8,          % +Theory, +Param, +Relation, +FailPoint, +Context, +Origin, +Where, -Id
             preference/6,               % ?Theory, ?Param, ?Id, ?Relation, ?FailPoint, ?Origin
+            preference_where/4,         % ?Theory, ?Param, ?Id, ?Where
+            failure_where/4,            % +Theory, +Param, +Context, -Where
+            room_bound/3,               % +Theory, +Param, -Bound
+            where_text/2,               % +Where, -Text
             preference_intervals/3,     % +Theory, +Param, -Intervals
             % Quality functions
             quality_breakpoints/3,      % +Theory, +Param, -Breaks
@@ -29,6 +34,7 @@
     rule_/6,                % Theory, Param, Id, Head, Body, ValueExpr
     pref_/6,                % Theory, Param, Id, Relation, FailExpr, Origin
     order_/3,               % Theory, Param, Ids (ordered along the dimension)
+    where_/4,               % Theory, Param, Id, Where (the context it holds in)
     generation_/3.          % Theory, Param, N (rule generation counter)
 
 /** <module> Plan parameters: preferences, quality functions, parameter rules
@@ -65,6 +71,26 @@ in the context where they were posted (the paper's assumption of a stable
 ordering).  A set is consistent when, in the posting context, every bound
 lies in [L_low, L_high], the breakpoints are in order and the new interval
 is not empty; post_preference/7 refuses anything else.
+
+*Contexts* (the paper's C in L_low(D(q), C) and V(C)).  A preference
+holds in the context it was learned in.  The context of a failure is how
+much room the parameter had: R = L_high(C) - L_low(C), against the error
+bound B of R, the sum of the error bounds of L_high and L_low propagated
+from the theory's data_approximation_bound/3 declarations through the
+context quantities' goals (room_bound/3).  Where R =< B the theory cannot
+tell the two bounds apart (a *tight* context: e.g. the opening beside a
+neighbour, whose clearance is within the sensing error of the object's
+width); where R > B it can (a *roomy* one: the same piece alone).
+failure_where/4 gives `where(room, =<, B)` or `where(room, >, B)` for a
+failure context (none if B is 0: an exact room has a single context);
+post_preference/8 records it with the preference, and the rules are then
+generated per context: each rule's body starts with the test of its
+context (`le(R, B)` or `gt(R, B)` on the computed room), followed by the
+rules of that context's quality function, made from the preferences that
+hold there (those of that context and those posted without one).  So
+"open wide" learned on isolated pieces and "open to the midpoint" learned
+beside neighbours coexist.  Consistency is checked within the new
+preference's context.
 
 *Quality function*: 0 at L_low, rising by 1 across each increasing interval,
 falling by 1 across each decreasing one, flat elsewhere (piecewise linear).
@@ -112,7 +138,13 @@ regenerate_rules(T, P) :-
     declared_(T, P, Kind, Head, Q),
     retractall(rule_(T, P, _, _, _, _)),
     next_generation_(T, P, Gen),
-    rules_for_(Kind, T, P, Head, Q, Rules),
+    (   where_(T, P, _, _), room_bound(T, P, RB)
+    ->  findall(R, ( member(Rel, [=<, >]),
+                     rule_copy_(Head, Q, H1, Q1),
+                     rules_for_(Kind, T, P, where(room, Rel, RB), H1, Q1, Rs0),
+                     member(R0, Rs0), guarded_(T, P, Rel, RB, R0, R) ), Rules)
+    ;   rules_for_(Kind, T, P, none, Head, Q, Rules)
+    ),
     forall(nth1(K, Rules, rule(H, B, V)),
            ( format(atom(Id), 'r_~w_~w_~w', [P, Gen, K]),
              assertz(rule_(T, P, Id, H, B, V)) )).
@@ -127,13 +159,20 @@ next_generation_(T, P, G) :-
     (   retract(generation_(T, P, G0)) -> G is G0 + 1 ; G = 0 ),
     assertz(generation_(T, P, G)).
 
-rules_for_(discrete, T, P, Head, Q, [rule(Head, [Best], quantity)]) :-
+% guarded_(T, P, Rel, B, Rule0, Rule): Rule0 with the test of its context
+% (the room L_high - L_low compared with its bound B) first.
+guarded_(T, P, Rel, B, rule(H, Body0, V), rule(H, Body, V)) :-
+    compile_expr(T, P, H, l_high - l_low, Room, Goals),
+    (   Rel == (=<) -> Test = le(Room, B) ; Test = gt(Room, B) ),
+    append(Goals, [Test|Body0], Body).
+
+rules_for_(discrete, T, P, Where, Head, Q, [rule(Head, [Best], quantity)]) :-
     T:parameter_candidates(P, Head, Cand),
-    quality_breakpoints(T, P, Breaks),
+    where_breakpoints_(T, P, Where, Breaks),
     eval_breaks_(T, P, Head, Breaks, Pieces),
     Best = grasper_params:best_of(T, P, Q, Cand, Pieces).
-rules_for_(continuous, T, P, Head, Q, Rules) :-
-    quality_breakpoints(T, P, Breaks),
+rules_for_(continuous, T, P, Where, Head, Q, Rules) :-
+    where_breakpoints_(T, P, Where, Breaks),
     max_region_(Breaks, Ea, Eb),
     (   Ea == Eb
     ->  Rules = [Rule], peak_rule_(T, P, Head, Q, Ea, Rule)
@@ -257,14 +296,28 @@ preference(T, P, Id, R, F, O) :- pref_(T, P, Id, R, F, O).
 %          another process learned meanwhile posts it only once).
 
 post_preference(T, P, R, F, Ctx, Origin, Id) :-
+    post_preference(T, P, R, F, Ctx, Origin, none, Id).
+
+%!  post_preference(+Theory, +Param, +Relation, +FailPoint, +Context,
+%!                  +Origin, +Where, -Id) is det.
+%
+%   As post_preference/7, the preference holding only where Where says
+%   (`none`: everywhere; else a term of failure_where/4).  It is known
+%   already if one with the same relation, failure point and Where exists.
+
+post_preference(T, P, R, F, Ctx, Origin, Where, Id) :-
     declared_(T, P, _, _, _),
     (   memberchk(R, [increasing, decreasing]) -> true
     ;   domain_error(oneof([increasing, decreasing]), R)
     ),
+    (   Where == none -> true
+    ;   Where = where(room, Rel, B), memberchk(Rel, [=<, >]), number(B) -> true
+    ;   domain_error(preference_context, Where)
+    ),
     (   eval_expr(T, P, Ctx, F, FV) -> true
     ;   domain_error(consistent_preferences, P-cannot_evaluate(F))
     ),
-    (   pref_(T, P, Known, R, F0, _), F0 =@= F
+    (   pref_(T, P, Known, R, F0, _), F0 =@= F, where_of_(T, P, Known, Where)
     ->  domain_error(consistent_preferences, P-already_known(Known))
     ;   true
     ),
@@ -272,16 +325,121 @@ post_preference(T, P, R, F, Ctx, Origin, Id) :-
     ( order_(T, P, Ids0) -> true ; Ids0 = [] ),
     insert_pref_(T, P, Ctx, Ids0, Id-R-FV, Ids),
     assertz(pref_(T, P, Id, R, F, Origin)),
+    (   Where == none -> true ; assertz(where_(T, P, Id, Where)) ),
     retractall(order_(T, P, _)), assertz(order_(T, P, Ids)),
-    catch(( check_consistent_(T, P, Ctx, Id) -> Ok = true ; Ok = false ),
+    catch(( check_consistent_(T, P, Ctx, Id, Where) -> Ok = true ; Ok = false ),
           E, Ok = error(E)),
     (   Ok == true
     ->  regenerate_rules(T, P)
     ;   retract(pref_(T, P, Id, R, F, Origin)),
+        retractall(where_(T, P, Id, _)),
         retractall(order_(T, P, _)), assertz(order_(T, P, Ids0)),
         (   Ok = error(Err) -> throw(Err)
         ;   domain_error(consistent_preferences, P-inconsistent)
         )
+    ).
+
+where_of_(T, P, Id, W) :- ( where_(T, P, Id, W0) -> W = W0 ; W = none ).
+
+%!  preference_where(?Theory, ?Param, ?Id, ?Where) is nondet.
+%
+%   Preference Id of Param holds where Where says (`none`: everywhere).
+
+preference_where(T, P, Id, W) :-
+    pref_(T, P, Id, _, _, _),
+    where_of_(T, P, Id, W).
+
+%!  where_text(+Where, -Text:string) is det.
+%
+%   Where for people: "" for `none`, else e.g. " where L_high - L_low =< 40
+%   (tight)".
+
+where_text(none, "") :- !.
+where_text(where(room, Rel, B), Text) :-
+    (   Rel == (=<) -> Kind = tight ; Kind = roomy ),
+    format(string(Text), " where L_high - L_low ~w ~4g (~w)", [Rel, B, Kind]).
+
+%!  failure_where(+Theory, +Param, +Context, -Where) is det.
+%
+%   The context class of a failure of Param in Context (its rule
+%   consequent as instantiated there): `where(room, =<, B)` (tight) or
+%   `where(room, >, B)` (roomy), B the error bound of the room
+%   (room_bound/3); `none` if B is 0 or the room cannot be computed.
+
+failure_where(T, P, Ctx, W) :-
+    (   room_bound(T, P, B), B > 0,
+        eval_expr(T, P, Ctx, l_high - l_low, Room)
+    ->  ( Room =< B -> W = where(room, =<, B) ; W = where(room, >, B) )
+    ;   W = none
+    ).
+
+%!  room_bound(+Theory, +Param, -Bound:number) is det.
+%
+%   The error bound of L_high - L_low: the bounds of the two sides added
+%   (sensed apart), each side as uncertain as its worst data-approximate
+%   input, carried through the calculation predicates (times by a
+%   constant scales it, half halves it; sum, dif, min, max, mid keep the
+%   larger).  A context quantity's inputs are the outputs of its goals
+%   that the theory declares data-approximate, with their declared bounds;
+%   an undeclared bound counts as 0.
+
+room_bound(T, P, B) :-
+    declared_(T, P, _, Head0, _),
+    copy_term(Head0, Head),
+    bounds_(T, P, Head, Lo, Hi),
+    expr_bound_(T, P, Head, Lo, BL),
+    expr_bound_(T, P, Head, Hi, BH),
+    B is BL + BH.
+
+expr_bound_(_, _, _, E, 0) :- number(E), !.
+expr_bound_(T, P, H, l_low, B) :- !, bounds_(T, P, H, Lo, _), expr_bound_(T, P, H, Lo, B).
+expr_bound_(T, P, H, l_high, B) :- !, bounds_(T, P, H, _, Hi), expr_bound_(T, P, H, Hi, B).
+expr_bound_(T, P, H, ctx(Q), B) :- !,
+    (   copy_term(H, H1), T:context_quantity(P, H1, Q, V, Body)
+    ->  foldl(goal_bound_(T), Body, [], Known),
+        var_bound_(V, Known, B)
+    ;   B = 0
+    ).
+expr_bound_(T, P, H, E, B) :-
+    (   E =.. [Op, X, Y], memberchk(Op, [+, -, min, max, mid])
+    ->  expr_bound_(T, P, H, X, BX), expr_bound_(T, P, H, Y, BY), B is max(BX, BY)
+    ;   E = X * Y, number(Y) -> expr_bound_(T, P, H, X, BX), B is abs(Y) * BX
+    ;   E = X * Y, number(X) -> expr_bound_(T, P, H, Y, BY), B is abs(X) * BY
+    ;   B = 0
+    ).
+
+% goal_bound_(+T, +Goal, +Known0, -Known): Known maps variables to bounds.
+goal_bound_(T, G, K0, K) :-
+    (   grasper_qcalc:calculation_goal(G)
+    ->  calc_bound_(G, K0, Out, B), K = [Out-B|K0]
+    ;   % findall copies its template: collect argument positions, then pair
+        % them with G's own variables
+        findall(I-B, ( arg(I, G, V), var(V),
+                       catch(T:data_approximate(G, Q), _, fail), Q == V,
+                       (   catch(T:data_approximation_bound(G, V, B0), _, fail),
+                           number(B0) -> B = B0 ; B = 0 ) ),
+                IBs),
+        foldl(arg_bound_(G), IBs, K0, K)
+    ).
+
+arg_bound_(G, I-B, K0, [V-B|K0]) :- arg(I, G, V).
+
+calc_bound_(G, K, Out, B) :-
+    (   G = times(X, Y, Out)
+    ->  (   number(Y) -> var_bound_(X, K, BX), B is abs(Y) * BX
+        ;   number(X) -> var_bound_(Y, K, BY), B is abs(X) * BY
+        ;   var_bound_(X, K, BX), var_bound_(Y, K, BY), B is max(BX, BY)
+        )
+    ;   G = half(X, Out) -> var_bound_(X, K, BX), B is BX / 2
+    ;   G =.. [_, X, Out], var(Out) -> var_bound_(X, K, B)
+    ;   G =.. [_, X, Y, Out] -> var_bound_(X, K, BX), var_bound_(Y, K, BY), B is max(BX, BY)
+    ;   Out = _, B = 0
+    ).
+
+var_bound_(V, K, B) :-
+    (   number(V) -> B = 0
+    ;   member(V0-B0, K), V0 == V -> B = B0
+    ;   B = 0
     ).
 
 new_pref_id_(T, P, Id) :-
@@ -308,9 +466,9 @@ rel_rank_(decreasing, 1).
 
 msort_stable_(Pairs, Sorted) :- keysort(Pairs, Sorted).
 
-check_consistent_(T, P, Ctx, NewId) :-
-    preference_intervals(T, P, Ints),
-    quality_breakpoints(T, P, Breaks),
+check_consistent_(T, P, Ctx, NewId, Where) :-
+    where_intervals_(T, P, Where, Ints),
+    where_breakpoints_(T, P, Where, Breaks),
     eval_breaks_(T, P, Ctx, Breaks, Pieces),
     (   ordered_(Pieces) -> true
     ;   domain_error(consistent_preferences, P-out_of_order(Pieces))
@@ -331,9 +489,29 @@ ordered_([X1-_, X2-F|T]) :- X1 =< X2 + 1.0e-9, ordered_([X2-F|T]).
 %   Low and High being expressions (the shared-bound rule of the module doc).
 
 preference_intervals(T, P, Ints) :-
+    (   where_(T, P, _, _)
+    ->  ( order_(T, P, Ids) -> true ; Ids = [] ),
+        findall(W, ( member(W0, [=<, >]), room_bound(T, P, B), W = where(room, W0, B) ), Ws),
+        findall(I, ( member(Id, Ids),
+                     where_of_(T, P, Id, W),
+                     (   W == none -> Ws = [W1|_] ; W1 = W ),
+                     where_intervals_(T, P, W1, Is),
+                     member(I, Is), arg(1, I, Id) ), Ints)
+    ;   where_intervals_(T, P, none, Ints)
+    ).
+
+% The intervals of the preferences that hold where Where says: those of
+% that context and those posted without one (all of them for `none`).
+where_intervals_(T, P, Where, Ints) :-
     ( order_(T, P, Ids) -> true ; Ids = [] ),
-    findall(p(Id, R, F, O), ( member(Id, Ids), pref_(T, P, Id, R, F, O) ), Ps),
+    findall(p(Id, R, F, O), ( member(Id, Ids), pref_(T, P, Id, R, F, O),
+                              holds_where_(T, P, Id, Where) ), Ps),
     intervals_(Ps, none, Ints).
+
+holds_where_(_, _, _, none) :- !.
+holds_where_(T, P, Id, Where) :-
+    where_of_(T, P, Id, W),
+    ( W == none -> true ; W == Where ).
 
 intervals_([], _, []).
 intervals_([p(Id, R, F, O)|Ps], Prev, [preference(Id, Lo, Hi, R, O)|Is]) :-
@@ -361,7 +539,10 @@ intervals_([p(Id, R, F, O)|Ps], Prev, [preference(Id, Lo, Hi, R, O)|Is]) :-
 %   `l_low` to `l_high` (integer qualities, linear in between).
 
 quality_breakpoints(T, P, Breaks) :-
-    preference_intervals(T, P, Ints),
+    where_breakpoints_(T, P, none, Breaks).
+
+where_breakpoints_(T, P, Where, Breaks) :-
+    where_intervals_(T, P, Where, Ints),
     foldl(break_, Ints, [l_low-0]-0, Rev-F),
     Rev = [Last-_|_],
     (   Last == l_high -> Rev1 = Rev ; Rev1 = [l_high-F|Rev] ),
@@ -441,6 +622,7 @@ score_(Pieces, Q-C, NegS-(Q-C)) :-
 params_reset(T) :-
     retractall(rule_(T, _, _, _, _, _)),
     retractall(pref_(T, _, _, _, _, _)),
+    retractall(where_(T, _, _, _)),
     retractall(order_(T, _, _)),
     retractall(generation_(T, _, _)).
 
@@ -448,7 +630,8 @@ params_reset(T) :-
 %
 %   The learned state of Theory's parameters as clauses for a learned file:
 %   `learned_preference(Param, Id, Relation, FailPoint, Origin)`,
-%   `learned_order(Param, Ids)`, `learned_generation(Param, N)` and
+%   `learned_context(Param, Id, Where)` (the context a preference holds
+%   in, if it has one), `learned_order(Param, Ids)`, `learned_generation(Param, N)` and
 %   `learned_rule(Param, Id, Head, Body, Value)` (the regenerated rules).
 
 params_snapshot(T, Clauses) :-
@@ -457,7 +640,8 @@ params_snapshot(T, Clauses) :-
     findall(learned_generation(P, N), generation_(T, P, N), C3),
     findall(learned_rule(P, Id, H, B, V),
             ( rule_(T, P, Id, H, B, V), once(pref_(T, P, _, _, _, _)) ), C4),
-    append([C1, C2, C3, C4], Clauses).
+    findall(learned_context(P, Id, W), where_(T, P, Id, W), C5),
+    append([C1, C5, C2, C3, C4], Clauses).
 
 %!  params_restore(+Theory, +Clauses:list) is det.
 %
@@ -468,6 +652,7 @@ params_restore(T, Clauses) :-
     params_reset(T),
     forall(member(learned_preference(P, Id, R, F, O), Clauses),
            assertz(pref_(T, P, Id, R, F, O))),
+    forall(member(learned_context(P, Id, W), Clauses), assertz(where_(T, P, Id, W))),
     forall(member(learned_order(P, Ids), Clauses), assertz(order_(T, P, Ids))),
     forall(member(learned_generation(P, N), Clauses),
            assertz(generation_(T, P, N))),

@@ -26,7 +26,8 @@
               [gplan_compile/5, gplan_apply/3, gplan_reset/1]).
 :- use_module(grasper_prolog(tune), [tune/5, unexplained_summary/2]).
 :- use_module(grasper_prolog(params),
-              [post_preference/7, eval_expr/5, preference_intervals/3]).
+              [post_preference/8, eval_expr/5, preference_intervals/3,
+               failure_where/4]).
 :- use_module(grasper_prolog(qcalc), [test_goal/1]).
 
 :- dynamic
@@ -60,7 +61,8 @@ refine_step/6 handles a violated expectation: it builds the qualitative
 tuning proof over the monitor's justification (grasper_tune) and posts, for
 each (parameter, direction), a preference at the failure point
 (grasper_params), recording its origin `origin(trial(TrialId),
-expectation(Text), tuning(TuningId))`.
+expectation(Text), tuning(TuningId))` and the context it holds in (the
+failure's room, grasper_params:failure_where/4).
 
 Bookkeeping is constant per plan: plan ids come from a counter and the
 record `max_plans_` back is dropped by its id when a plan is added.
@@ -347,7 +349,8 @@ post_(T, PlanId, Origin, Param-Dir, P0-N0, P-N) :-
     plan_known_(PlanId, T, _, Proof, _),
     once(sub_pnode_(Proof, pnode(Param, _, Value, Ctx, _))),
     failure_point_(T, Param, Value, Ctx, FP),
-    catch(( post_preference(T, Param, Rel, FP, Ctx, Origin, PId),
+    failure_where(T, Param, Ctx, Where),
+    catch(( post_preference(T, Param, Rel, FP, Ctx, Origin, Where, PId),
             P = [posted(Param, Dir, PId)|P0], N = N0 ),
           error(domain_error(consistent_preferences, Why), _),
           ( P = P0,

@@ -172,7 +172,9 @@ preferences_text(T, P, Text) :-
                    )).
 
 pref_line_(P, preference(Id, Lo, Hi, R, O)) :-
-    format("~w ~w: <~q, ~q, ~w>", [P, Id, Lo, Hi, R]),
+    (   grasper_params:preference_where(_, P, Id, W) -> true ; W = none ),
+    grasper_params:where_text(W, WT),
+    format("~w ~w: <~q, ~q, ~w>~s", [P, Id, Lo, Hi, R, WT]),
     (   O = origin(trial(Tr), expectation(E, _), tuning(Tu))
     ->  format("  from trial ~w, violated ~s, ~w~n", [Tr, E, Tu])
     ;   format("  origin ~q~n", [O])

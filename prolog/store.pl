@@ -11,7 +11,9 @@
 :- use_module(grasper_prolog(learned_check),
               [learned_clause_check/2, learned_set_problem/4]).
 :- use_module(grasper_prolog(params), [params_snapshot/2, params_restore/2, params_reset/1]).
-:- use_module(grasper_prolog(plan), [plans_snapshot/2, plans_restore/2, plans_reset/1]).
+:- use_module(grasper_prolog(plan), [plans_snapshot/2, plans_restore/2, plans_reset/1,
+                                     tuning_record/4]).
+:- use_module(grasper_prolog(params), [preference/6, preference_where/4, where_text/2]).
 
 /** <module> Learned knowledge on disk
 
@@ -43,7 +45,35 @@ learned_save(T, Dir, File) :-
     append(C1, C2, Clauses),
     length(Clauses, N),
     format(string(L2), "Theory ~w: ~d clauses (preferences with their origins, regenerated parameter rules, generalized plans, tuning proofs).", [T, N]),
-    kb_save(File, ["GRASPER learned knowledge (written by grasper_store; do not edit while a run is going).", L2], Clauses).
+    summary_lines_(T, Summary),
+    append(["GRASPER learned knowledge (written by grasper_store; do not edit while a run is going).", L2],
+           Summary, Header),
+    kb_save(File, Header, Clauses).
+
+% What was learned and why, one line per preference, for a person reading
+% the file: the preference, where it holds, the trial and violated
+% expectation it came from, and what its tuning proof raised (with the
+% conflicts rule 2.2 resolved).
+summary_lines_(T, Lines) :-
+    findall(Line, summary_line_(T, Line), Lines0),
+    (   Lines0 == [] -> Lines = []
+    ;   Lines = ["", "What was learned (one line per preference; the clauses below hold the whole record):"|Lines0]
+    ).
+
+summary_line_(T, Line) :-
+    preference(T, P, Id, R, F, origin(trial(Tr), expectation(E, _), tuning(TId))),
+    preference_where(T, P, Id, W), where_text(W, WT),
+    (   tuning_record(T, TId, _, tuning(Target, Proofs, _, _))
+    ->  functor(Target, TN, _),
+        findall(C, ( member(proof(conflict(C, _, _), _, _), Proofs) ), Cs),
+        (   Cs == [] -> Why = ""
+        ;   format(string(Why), "; ~w pulled both ways, resolved by rule 2.2", [Cs])
+        ),
+        format(string(Tuned), "raise PS(~w)~s", [TN, Why])
+    ;   Tuned = "tuning record not kept"
+    ),
+    format(string(Line), "  ~w ~w: ~w from ~q~s -- trial ~w violated ~s; ~w: ~s",
+           [P, Id, R, F, WT, Tr, E, TId, Tuned]).
 
 %!  learned_load(+Theory, +KbDir) is det.
 %

@@ -1,6 +1,7 @@
 :- module(grasper_toplevel,
           [ % Shortcuts for `grasper repl` (SWI-Prolog's toplevel, KB loaded)
             help_grasper/0,
+            prefs/0,                    % every parameter's preferences
             prefs/1,                    % +Param
             rules/1,                    % +Param
             proof/0,                    % the latest plan's explanation
@@ -34,11 +35,19 @@ theory_(grasper_domain).
 
 %!  help_grasper is det.
 %
-%   Print the shortcuts.
+%   Print the shortcuts, with the plan parameters the theory declares.
 help_grasper :-
+    theory_(T),
+    findall(P, T:parameter(P, _, _, _), Ps),
+    atomic_list_concat(Ps, ', ', PsText),
     print_message(informational, format(
-        "GRASPER: prefs(P), rules(P) for P in opening_width, grasp_faces;~n\c
-         proof, proof(PlanId), tuning, tuning(Id), trials", [])).
+        "GRASPER: prefs, prefs(P), rules(P) for P in ~w;~n\c
+         proof, proof(PlanId), tuning, tuning(Id), trials", [PsText])).
+
+%!  prefs is det.
+%
+%   Print the preferences of every parameter the theory declares.
+prefs :- theory_(T), forall(T:parameter(P, _, _, _), show_preferences(T, P)).
 
 %!  prefs(+Param) is det.
 %

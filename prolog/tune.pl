@@ -17,7 +17,9 @@
     infdef_/4,      % Session, Out, In, Goal     the leaf defining the influence
     da_/3,          % Session, Quantity, Leaf
     pp_/3,          % Session, Quantity, Param
-    value_/3.       % Session, Quantity, SpecificValue
+    value_/3,       % Session, Quantity, SpecificValue
+    plausible_test_/2, % Session, TestId     within its error bound at the failure
+    movable_/3.     % Session, Quantity, Direction   the parameter has room that way
 
 /** <module> Qualitative tuning proofs (paper section 4)
 
@@ -47,7 +49,32 @@ probability of success of that goal, PS_up, by moving a plan parameter.
        ANT(p1,p2), PQ+(p2,q), and no other antecedent x of p1 is PQ-(x,q).
        The side condition is checked soundly: no test anywhere under x may be
        PQ-(., q) (an antecedent whose own tests disagree could otherwise pass).
-  4. The (parameter, direction) pairs are the uses of Q_up/Q_down <= PP.
+  4. The (parameter, direction) pairs are the uses of Q_up/Q_down <= PP,
+     for a parameter that has room in that direction: its value at the
+     failure lies below L_high(C) (for Q_up) or above L_low(C) (for
+     Q_down) in the failure's context.  A parameter already at its bound
+     cannot raise anything's probability of success.
+
+**Only tests that may have been falsified count.**  A test whose margin at
+the failure lies beyond the error bound of the data approximations it
+depends on (see below) cannot have been made false by them: under the
+paper's model of external data approximations it held, and a small move of
+a parameter keeps it holding.  So the proofs above use only the
+*plausibly falsified* tests: a test supports PQ+/PQ- of its goal only if it
+is one, and only such a test can violate rule 2.2's side condition.  An
+isolated piece's stub is thus explained by the object tests alone (the
+neighbour test, a metre of margin, neither supports nor blocks), and a stub
+beside a neighbour by whichever of the object and neighbour tests were
+tight.
+
+**Conflicts.**  When the plausible tests under the justification pull one
+parameter both ways (clearing the object wants a wider opening, clearing
+the neighbour a narrower one), rule 2.2 fails for it in both directions;
+the proof then goes on to the parameters for which it holds (moving the
+pads along the faces, away from the neighbour, raises the neighbour test
+and lowers no object test), and records each conflict as
+`conflict(Param, raised_by(Tests), lowered_by(Tests))` with
+`resolved_by(Tuned)`, in the proof's text and graph.
 
 **Most suspect test: relative margins (paper 2.1).**  When PS_up of the
 justification cannot be proved for any parameter (typically because its
@@ -114,7 +141,8 @@ tune(T, Proof, GenProof, Just, Tuning) :-
 cleanup_(S) :-
     retractall(node_(S, _, _, _, _)), retractall(inf_(S, _, _, _)),
     retractall(infdef_(S, _, _, _)), retractall(da_(S, _, _)),
-    retractall(pp_(S, _, _)), retractall(value_(S, _, _)).
+    retractall(pp_(S, _, _)), retractall(value_(S, _, _)),
+    retractall(plausible_test_(S, _)), retractall(movable_(S, _, _)).
 
 tune_(S, T, Proof, GenProof, Just0, Tuning) :-
     copy_term(GenProof-Just0, GP-Just),
@@ -125,13 +153,16 @@ tune_(S, T, Proof, GenProof, Just0, Tuning) :-
     record_values_(S, Nodes),
     record_marks_(S, T, Nodes),
     once(( member(n(JId, JG, _, _, _), Nodes), JG == Just )),
-    (   ps_up_all_(S, T, JId, Proofs, Tuned0), Proofs \== []
-    ->  findall(Q=V, value_(S, Q, V), Values),
+    suspects_(S, T, JId, Nodes, Ranked),
+    forall(( member(s(_, TId, _, RM), Ranked), plausible_(RM) ),
+           assertz(plausible_test_(S, TId))),
+    findall(G-RM, member(s(_, _, G, RM), Ranked), Ranking),
+    findall(Q=V, value_(S, Q, V), Values),
+    (   ps_up_all_(S, T, JId, Proofs0, Tuned0), Proofs0 \== []
+    ->  conflicts_(S, T, JId, Tuned0, Conflicts),
+        append(Conflicts, Proofs0, Proofs),
         Tuning = tuning(Just, Proofs, Tuned0, Values)
-    ;   suspects_(S, T, JId, Nodes, Ranked),
-        Ranked \== [],
-        findall(G-RM, member(s(_, _, G, RM), Ranked), Ranking),
-        findall(Q=V, value_(S, Q, V), Values),
+    ;   Ranked \== [],
         (   member(s(_, TId, TG, RM), Ranked), plausible_(RM),
             ps_up_all_(S, T, TId, Proofs, Tuned), Proofs \== []
         ->  Tuning = tuning(TG, [proof(most_suspect(TG, RM),
@@ -196,9 +227,9 @@ record_values_(S, Nodes) :-
 same_length_(A, B) :- length(A, N), length(B, N).
 
 record_marks_(S, T, Nodes) :-
-    forall(member(n(_, G, _, K, _), Nodes), mark_(S, T, G, K)).
+    forall(member(n(_, G, SG, K, _), Nodes), mark_(S, T, G, SG, K)).
 
-mark_(S, T, G, K) :-
+mark_(S, T, G, SG, K) :-
     (   K == leaf, calc_like_(G)
     ->  forall(calc_influence(G, O, I, Sg), add_inf_(S, O, I, Sg, G))
     ;   true
@@ -208,7 +239,20 @@ mark_(S, T, G, K) :-
            ( quantity_(Q) -> assertz(da_(S, Q, G)) ; true )),
     (   K = param(P), T:parameter(P, _, Tmpl, QV), copy_term(Tmpl-QV, G-Q),
         quantity_(Q)
-    ->  assertz(pp_(S, Q, P))
+    ->  assertz(pp_(S, Q, P)),
+        forall(room_(T, P, SG, Dir), assertz(movable_(S, Q, Dir)))
+    ;   true
+    ).
+
+% room_(+T, +P, +SpecGoal, -Dir): parameter P, as chosen in SpecGoal, can
+% still move in direction Dir within its bounds L_low(C)..L_high(C) there
+% (Q_up(q) <= PP(q) needs room above q; a bound it cannot be evaluated at
+% does not stop it).
+room_(T, P, SG, Dir) :-
+    T:parameter(P, _, Tmpl, QV), copy_term(Tmpl-QV, SG-V),
+    member(Dir-Bound, [increase-l_high, decrease-l_low]),
+    (   number(V), grasper_params:eval_expr(T, P, SG, Bound, BV), number(BV)
+    ->  (   Dir == increase -> V < BV - 1.0e-6 ; V > BV + 1.0e-6 )
     ;   true
     ).
 
@@ -276,6 +320,7 @@ ps_up_(S, T, Id, proof(ps_up(G), qualitative_probability, [PQ, QP]), Param, Dir)
     node_(S, Id, G, _, _),
     pp_(S, Y, Param),
     member(Sign-Dir-QDir, [(+)-increase-q_up, (-)-decrease-q_down]),
+    movable_(S, Y, Dir),
     once(pq_(S, T, Id, Y, Sign, PQ)),
     QD =.. [QDir, Y],
     QP = proof(QD, general_qualitative_inference,
@@ -284,7 +329,7 @@ ps_up_(S, T, Id, proof(ps_up(G), qualitative_probability, [PQ, QP]), Param, Dir)
 % pq_(S, T, Id, Y, Sign, Proof): PQ<Sign>(goal of Id, Y).
 pq_(S, T, Id, Y, Sign, Proof) :-
     node_(S, Id, G, K, Cs),
-    (   K == test -> pq_test_(S, T, G, Y, Sign, Proof)
+    (   K == test -> plausible_test_(S, Id), pq_test_(S, T, G, Y, Sign, Proof)
     ;   K == rule -> pq_rule_(S, T, Id, G, Cs, Y, Sign, Proof)
     ).
 
@@ -302,7 +347,7 @@ pq_rule_(S, T, _Id, G, Cs, Y, Sign, Proof) :-
 
 some_test_(S, T, Id, Y, Sign) :-
     node_(S, Id, G, K, Cs),
-    (   K == test -> pq_test_(S, T, G, Y, Sign, _)
+    (   K == test -> plausible_test_(S, Id), pq_test_(S, T, G, Y, Sign, _)
     ;   member(C, Cs), some_test_(S, T, C, Y, Sign)
     ), !.
 
@@ -333,6 +378,32 @@ approx_(S, G, small, Small, Big,
         proof(pq(-, G, Small), approximation_definition, [DA])) :-
     ( da_influenced_(S, Big, DA) -> true ; da_influenced_(S, Small, DA) ),
     \+ ( quantity_(Big), depends_(S, Big, Small) ).
+
+                 /*******************************
+                 *           CONFLICTS          *
+                 *******************************/
+
+% conflicts_(S, T, JId, Tuned, Proofs): for each parameter that the
+% plausible tests under the justification pull both ways (some PQ+, some
+% PQ-, so rule 2.2's side condition fails for it in either direction), a
+% node `conflict(Param, raised_by(Ups), lowered_by(Downs))` showing the
+% conflict and `resolved_by(Tuned)`: the parameters rule 2.2 found instead.
+
+conflicts_(S, T, JId, Tuned, Proofs) :-
+    findall(P, ( pp_(S, _, P), \+ memberchk(P-_, Tuned) ), Ps0),
+    sort(Ps0, Ps),
+    findall(proof(conflict(P, raised_by(Ups), lowered_by(Downs)),
+                  qualitative_probability('2.2 side condition fails both ways'),
+                  [proof(resolved_by(Tuned), qualitative_probability('2.2'), [])]),
+            ( member(P, Ps), pp_(S, Y, P),
+              pulling_tests_(S, T, JId, Y, +, Ups), Ups \== [],
+              pulling_tests_(S, T, JId, Y, -, Downs), Downs \== [] ),
+            Proofs).
+
+pulling_tests_(S, T, JId, Y, Sign, Goals) :-
+    findall(G, ( test_under_(S, JId, Id), plausible_test_(S, Id),
+                 node_(S, Id, G, _, _), once(pq_test_(S, T, G, Y, Sign, _)) ),
+            Goals).
 
                  /*******************************
                  *           SUSPECTS           *

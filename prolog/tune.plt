@@ -96,49 +96,58 @@ test(new_theory_new_test_predicate_tunes_lift_height_up, [setup(reset_)]) :-
     assertion(subsumes_term(clear_of_obstacle(_, _), Target)), assertion(nonvar(Just)),
     assertion(Tuned == [lift_height-increase]).
 
-test(ceiling_test_alone_tunes_lift_height_down, [setup(reset_)]) :-
+test(ceiling_test_alone_tunes_lift_height_down,
+     [setup(( bounds_(2.0, 200.0), mid_lift_ ))]) :-
+    % the ceiling's 82.5 mm margin lies within a 200 mm bound: plausibly
+    % falsified; the lift, midway, has room to go down
     explain_(below_ceiling, P, GP, Just),
     tune(lift, P, GP, Just, tuning(_, _, Tuned, _)),
     assertion(Tuned == [lift_height-decrease]).
 
-test(conflict_picks_the_test_nearest_its_boundary_low_lift, [setup(reset_)]) :-
-    % initial rule: the lowest lift, so the obstacle gap has margin 0
+test(only_plausible_tests_count_low_lift, [setup(reset_)]) :-
+    % initial rule: the lowest lift, so the obstacle gap has margin 0 (within
+    % its 2 mm bound) and the ceiling 165 mm (far outside): the ceiling test
+    % neither supports nor blocks, so PS_up of path_clear itself is proved
     explain_(path_clear, P, GP, Just),
-    tune(lift, P, GP, Just, tuning(Target, [Proof], Tuned, _)),
-    assertion(subsumes_term(clears(_, _), Target)),
+    tune(lift, P, GP, Just, tuning(Target, Proofs, Tuned, _)),
+    assertion(subsumes_term(path_clear(_, _), Target)),
     assertion(Tuned == [lift_height-increase]),
-    % relative margins: margin, bound (one DA side, 2 mm), margin/bound
-    checked_(subsumes_term(proof(most_suspect(_, _), suspect_ranking(_), _), Proof)),
-    Proof = proof(most_suspect(_, Most), suspect_ranking(Ranking), _),
-    assertion(Most == relative_margin(0.0, 2.0, 0.0)),
-    checked_(subsumes_term([clears(_, _)-relative_margin(0.0, 2.0, 0.0),
-                            le(_, _)-relative_margin(165.0, 2.0, _)], Ranking)),
-    Ranking = [_, _-relative_margin(_, _, R)],
-    assertion(R =:= 82.5).
+    assertion(\+ sub_term(conflict(_, _, _), Proofs)).
 
-test(conflict_picks_the_test_nearest_its_boundary_high_lift, [setup(reset_)]) :-
+test(only_plausible_tests_count_high_lift, [setup(reset_)]) :-
     grasper_params:post_preference(lift, lift_height, increasing, l_low,
                                    chosen_lift(box, _), origin(t, e, x), _),
     explain_(path_clear, P, GP, Just),
     tune(lift, P, GP, Just, tuning(Target, _, Tuned, _)),
-    assertion(subsumes_term(le(_, _), Target)),
+    assertion(subsumes_term(path_clear(_, _), Target)),
     assertion(Tuned == [lift_height-decrease]).
+
+test(conflict_picks_the_test_nearest_its_boundary,
+     [setup(( bounds_(100.0, 90.0), mid_lift_ ))]) :-
+    % equal raw margins (82.5), both within their bounds: the lift is pulled
+    % both ways and nothing else is tunable, so the most suspect test (the
+    % smaller margin relative to its bound: the gap, 0.825) is tuned
+    explain_(path_clear, P, GP, Just),
+    tune(lift, P, GP, Just, tuning(Target, [Proof], Tuned, _)),
+    assertion(subsumes_term(clears(_, _), Target)),
+    assertion(Tuned == [lift_height-increase]),
+    checked_(subsumes_term(proof(most_suspect(_, _), suspect_ranking(_), _), Proof)),
+    Proof = proof(most_suspect(_, Most), suspect_ranking(Ranking), _),
+    assertion(Most == relative_margin(82.5, 100.0, 0.825)),
+    checked_(subsumes_term([clears(_, _)-relative_margin(_, _, _),
+                            le(_, _)-relative_margin(_, _, _)], Ranking)),
+    Ranking = [_, _-relative_margin(M2, B2, R2)],
+    assertion(M2 =:= 82.5), assertion(B2 =:= 90.0),
+    assertion(abs(R2 - 82.5/90) < 1.0e-9).
 
 test(suspects_ranked_by_margin_relative_to_error_bound,
      [setup(( bounds_(50.0, 100.0), mid_lift_ ))]) :-
     % equal raw margins (82.5); the gap is outside its 50 mm bound (1.65),
-    % the ceiling within its 100 mm one (0.825): the ceiling is the suspect
+    % the ceiling within its 100 mm one (0.825): only the ceiling counts
     explain_(path_clear, P, GP, Just),
-    tune(lift, P, GP, Just, tuning(Target, [Proof], Tuned, _)),
-    assertion(subsumes_term(le(_, _), Target)),
-    assertion(Tuned == [lift_height-decrease]),
-    checked_(subsumes_term(proof(_, suspect_ranking(_), _), Proof)),
-    Proof = proof(_, suspect_ranking(Ranking), _),
-    checked_(subsumes_term([le(_, _)-relative_margin(_, _, _),
-                            clears(_, _)-relative_margin(_, _, _)], Ranking)),
-    Ranking = [_-relative_margin(M1, B1, R1), _-relative_margin(M2, B2, R2)],
-    assertion(M1 =:= 82.5), assertion(B1 =:= 100.0), assertion(R1 =:= 0.825),
-    assertion(M2 =:= 82.5), assertion(B2 =:= 50.0), assertion(R2 =:= 1.65).
+    tune(lift, P, GP, Just, tuning(Target, _, Tuned, _)),
+    assertion(subsumes_term(path_clear(_, _), Target)),
+    assertion(Tuned == [lift_height-decrease]).
 
 test(no_test_within_its_error_bound_is_unexplained,
      [setup(( bounds_(2.0, 2.0), mid_lift_ ))]) :-
@@ -162,18 +171,33 @@ test(a_bound_at_the_margin_is_still_plausible,
      [setup(( bounds_(82.5, 1.0), mid_lift_ ))]) :-
     explain_(path_clear, P, GP, Just),
     tune(lift, P, GP, Just, tuning(Target, _, Tuned, _)),
-    assertion(subsumes_term(clears(_, _), Target)),
+    assertion(subsumes_term(path_clear(_, _), Target)),
     assertion(Tuned == [lift_height-increase]).
 
 test(undeclared_bound_is_a_suspect_after_declared_ones,
      [setup(( bounds_(none, 2.0), mid_lift_ ))]) :-
-    % the obstacle's error is unknown: the gap test cannot be ruled out
+    % the obstacle's error is unknown: the gap test cannot be ruled out (the
+    % ceiling, 82.5 mm from a 2 mm bound, is)
+    explain_(path_clear, P, GP, Just),
+    tune(lift, P, GP, Just, tuning(Target, _, Tuned, _)),
+    assertion(subsumes_term(path_clear(_, _), Target)),
+    assertion(Tuned == [lift_height-increase]).
+
+test(undeclared_bounds_both_ways_rank_after_declared_ones,
+     [setup(( bounds_(none, 90.0), mid_lift_ ))]) :-
+    % both plausible (unknown; 82.5 of 90): a conflict; the declared one first
     explain_(path_clear, P, GP, Just),
     tune(lift, P, GP, Just, tuning(Target, [Proof], _, _)),
-    assertion(subsumes_term(clears(_, _), Target)),
-    checked_(subsumes_term(proof(most_suspect(_, _), _, _), Proof)),
-    Proof = proof(most_suspect(_, Most), _, _),
-    assertion(subsumes_term(relative_margin(_, unknown, unknown), Most)).
+    assertion(subsumes_term(le(_, _), Target)),
+    checked_(subsumes_term(proof(most_suspect(_, _), suspect_ranking(_), _), Proof)),
+    Proof = proof(_, suspect_ranking([_, _-Last]), _),
+    assertion(subsumes_term(relative_margin(_, unknown, unknown), Last)).
+
+test(a_parameter_at_its_bound_is_not_tuned_that_way, [setup(bounds_(2.0, 200.0))]) :-
+    % the lowest lift: the ceiling test wants it lower, but it cannot go
+    % lower; nothing else is tunable, and the ceiling is the only suspect
+    explain_(below_ceiling, P, GP, Just),
+    \+ tune(lift, P, GP, Just, tuning(_, _, [lift_height-decrease], _)).
 
 test(nothing_tunable_fails, [setup(( reset_, gap_leaf_(P, GP, MinGap) )), fail]) :-
     tune(lift, P, GP, MinGap, _).
