@@ -5,8 +5,8 @@ piece under the workspace centre, a 30 mm grip), connects with ``spacing_s=0``, 
 then measures (1) a burst of status commands over the pty and over the in-process line
 and (2) one grasp sequence: move above the piece, open, descend (stalling on the piece),
 close (stalling on it), lift, hold 1 s, release, park.  Then (3) the reply latency of
-``grasper emulator`` in its own process, idle and under load
-(:func:`grasper.rtx.latency.run_latency_bench`).  Wall times depend on the machine; the
+``grasper emulator`` in its own process, idle and under load, beside that of a trivial
+server on a pty (the floor; :func:`grasper.rtx.latency.run_latency_bench`).  Wall times depend on the machine; the
 command and byte counts do not.
 """
 
@@ -19,7 +19,7 @@ from grasper.rtx.emulator.in_process import InProcessLine
 from grasper.rtx.emulator.pty_port import RtxEmulator
 from grasper.rtx.emulator.standin import KinematicArm
 from grasper.rtx.host.arm import RtxArm
-from grasper.rtx.latency import run_latency_bench
+from grasper.rtx.latency import FLOOR_VARIANTS, VARIANTS, run_latency_bench
 from grasper.rtx.protocol import Op
 from grasper.workcell import (
     PIECE_THICKNESS_MM,
@@ -31,7 +31,7 @@ from grasper.workcell import (
 __all__ = ["run_rtx_bench"]
 
 BURST_COMMANDS = 2000
-LATENCY_COMMANDS = 1000  # per condition (idle, loaded, loaded with -vv): 8 s each at 8 ms spacing
+LATENCY_COMMANDS = 1000  # per condition (grasper.rtx.latency): 8 s each at 8 ms spacing
 
 
 def _traffic(arm: RtxArm) -> tuple[int, int, int]:
@@ -87,7 +87,7 @@ def run_rtx_bench(burst: int = BURST_COMMANDS, latency_commands: int = LATENCY_C
     with RtxArm.open(line, spacing_s=0.0, clock="commands") as arm:
         out["in_process_round_trip_ms"] = _burst_ms(arm, burst)
     if latency_commands:
-        out["latency"] = run_latency_bench(latency_commands)
+        out["latency"] = run_latency_bench(latency_commands, variants=VARIANTS + FLOOR_VARIANTS)
     return out
 
 

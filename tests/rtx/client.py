@@ -27,12 +27,15 @@ class ThirdPartyRtx:
                                serial.STOPBITS_ONE, timeout=0, xonxoff=False, rtscts=False)
         self.ip = -1
         self.commands = 0
+        self.times: list[tuple[float, float]] = []  # per command: before its write, at its read
         self.raw(b"\x00")  # GO to whoever listens, reply flushed (as Shearer does)
 
     def raw(self, frame: bytes) -> bytes:
+        t = time.monotonic()
         self.s.write(frame)
         time.sleep(READ_AFTER_S)
         self.commands += 1
+        self.times.append((t, time.monotonic()))
         return self.s.read(64)
 
     def identify(self) -> int:

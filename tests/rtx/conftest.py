@@ -56,8 +56,12 @@ def homed() -> Iterator[tuple[RtxEmulator, KinematicArm, RtxArm]]:
 
 @contextmanager
 def cpu_load(processes: int = 2) -> Iterator[list[subprocess.Popen[bytes]]]:
-    """`processes` busy processes on the machine while the block runs (ended by their pids)."""
-    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(processes)]
+    """`processes` busy processes on the machine while the block runs (ended by their pids).
+
+    Each is in a session of its own, as independently started programs are: with the kernel's
+    autogroup scheduling, one session's processes would share one session's CPU share."""
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"], start_new_session=True)
+            for _ in range(processes)]
     try:
         yield hogs
     finally:
@@ -67,16 +71,24 @@ def cpu_load(processes: int = 2) -> Iterator[list[subprocess.Popen[bytes]]]:
 
 
 @contextmanager
-def emulator_process(*args: str) -> Iterator[str]:
-    """`grasper emulator ARGS` in its own process, as outside drivers run it; yields the pty path."""
+def emulator_process(*args: str, stderr: Path | None = None) -> Iterator[str]:
+    """`grasper emulator ARGS` in its own process, as outside drivers run it; yields the pty path.
+
+    Its stderr goes to the file `stderr` if given (readable once the block has ended)."""
     env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[2]))
+    err = open(stderr, "w") if stderr is not None else subprocess.PIPE  # noqa: SIM115 (closed below)
     proc = subprocess.Popen([sys.executable, "-m", "grasper.rtx.emulator.cli", *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                            stdout=subprocess.PIPE, stderr=err, text=True, env=env)
     try:
         assert proc.stdout is not None
         port = proc.stdout.readline().strip()
-        assert port.startswith("/dev/"), f"grasper emulator did not start: {proc.stderr.read() if proc.stderr else ''}"
+        if not port.startswith("/dev/"):
+            proc.wait(timeout=10)
+            text = stderr.read_text() if stderr is not None else proc.stderr.read() if proc.stderr else ""
+            raise AssertionError(f"grasper emulator did not start: {text}")
         yield port
     finally:
         proc.terminate()
-        proc.wait(timeout=10)
+        proc.wait(timeout=30)
+        if stderr is not None:
+            err.close()  # type: ignore[union-attr]

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from grasper.rtx.protocol import (
@@ -42,6 +42,7 @@ def commands(draw: st.DrawFn) -> Command:
     return Command(spec.op, index, draw(st.integers(0, 0xFFFF)))
 
 
+@settings(deadline=None)  # a loaded machine may take longer than hypothesis' 200 ms
 @given(commands())
 def test_command_round_trip(cmd: Command) -> None:
     frame = encode_command(cmd)
@@ -49,6 +50,7 @@ def test_command_round_trip(cmd: Command) -> None:
     assert decode_command(frame) == cmd
 
 
+@settings(deadline=None)
 @given(st.binary(min_size=1, max_size=3))
 def test_decode_command_never_crashes_and_reencodes(frame: bytes) -> None:
     cmd = decode_command(frame)
@@ -74,6 +76,7 @@ def replies(draw: st.DrawFn) -> tuple[Reply, bool]:
     return Reply(kind, draw(st.integers(0, 15))), False
 
 
+@settings(deadline=None)
 @given(replies())
 def test_reply_round_trip(rv: tuple[Reply, bool]) -> None:
     reply, version = rv

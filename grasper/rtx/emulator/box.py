@@ -116,6 +116,15 @@ class ControllerBox:
         """Realtime clock: one servo tick of ``tick_s``."""
         self.controller.advance(self.tick_s)
 
+    def reading_fd(self) -> int | None:
+        """A mechanism in another process: the fd its readings come on (the line waits on it
+        and then calls :meth:`sense`); None for a local mechanism."""
+        return self.controller.mech.reading_fd()
+
+    def sense(self) -> None:
+        """The servos take the mechanism's new readings (see :meth:`Controller.sense`)."""
+        self.controller.sense()
+
     def sent(self, data: bytes) -> None:
         """The line has put `data` on the wire (counted, and kept in the transcript)."""
         self.bytes_out += len(data)

@@ -66,6 +66,7 @@ class Controller:
         self._axis_by_motor = {a.motor.name: a for ip in self.ips for a in ip.real_axes() if a.motor}
         self._axes = [self._axis_by_motor[m] for m in MOTOR_NAMES]
         self._cpu = [a.motor.counts_per_unit for a in self._axes if a.motor]
+        self._over = [0.0] * len(self._axes)  # overtravel of the last set-points sent
         for ip in self.ips:
             self.power_up(ip)
 
@@ -94,7 +95,15 @@ class Controller:
         return bytes([code & 0x0F])
 
     def advance(self, dt: float) -> None:
-        """Run the IPs' programs, the servos and the mechanism for `dt` seconds."""
+        """Run the IPs' programs, the servos and the mechanism for `dt` seconds.
+
+        With a mechanism in another process (``mech.remote``) the step only starts here and
+        its encoder readings are taken by :meth:`sense` when they have come (the line calls
+        it; any that came meanwhile are taken first here).
+        """
+        remote = self.mech.remote
+        if remote:
+            self.sense()
         for ip in self.ips:
             if ip.program is not None and not ip.program.step():
                 ip.program = None
@@ -104,7 +113,17 @@ class Controller:
         over = mech.command_list([(a.setpoint - a.offset) / k for a, k in zip(axes, cpu, strict=True)])
         mech.step(dt)
         self.time_s += dt
-        for a, k, p, e, o in zip(axes, cpu, mech.position_list(), mech.effort_list(), over, strict=True):
+        self._over = over
+        if not remote:
+            self.sense()
+
+    def sense(self) -> None:
+        """The servos take the encoder readings of the mechanism's last step, if new ones came."""
+        mech = self.mech
+        if not mech.fresh():
+            return
+        for a, k, p, e, o in zip(self._axes, self._cpu, mech.position_list(), mech.effort_list(),
+                                 self._over, strict=True):
             a.update(a.offset + k * p, e, o * k)
 
     def attach(self, backend: ArmBackend) -> None:

@@ -112,6 +112,21 @@ class Mechanism:
         if motor in JOINTS:
             self.backend.set_force_limit(motor, fraction)
 
+    # -- a mechanism in another process (grasper.rtx.emulator.physics_process) ----------------
+    @property
+    def remote(self) -> bool:
+        """Whether the backend steps asynchronously: it has ``reading_fd()``, readable when a
+        step's readings have come, and ``fresh()``, whether new ones came since last asked."""
+        return callable(getattr(self.backend, "reading_fd", None))
+
+    def reading_fd(self) -> int | None:
+        """The fd the readings of a remote mechanism come on (None: local, or gone)."""
+        return self.backend.reading_fd() if self.remote else None  # type: ignore[attr-defined,no-any-return]
+
+    def fresh(self) -> bool:
+        """Whether the encoders have new readings since last asked (always, for a local backend)."""
+        return bool(self.backend.fresh()) if self.remote else True  # type: ignore[attr-defined]
+
     def step(self, seconds: float) -> None:
         t0 = time.perf_counter()
         self.backend.step(seconds)

@@ -10,9 +10,18 @@ on it from one background thread, which does, in order of urgency:
 3. with ``clock="realtime"``, run **one** servo tick (controller + mechanism physics) when
    one is due, then look at the line again, so a reply waits for at most one tick's
    computation; if the thread fell more than ``MAX_LAG_S`` behind (the process was
-   stopped), the backlog is dropped rather than run in a burst;
+   stopped), the backlog is dropped rather than run in a burst.  A mechanism in another
+   process (:mod:`grasper.rtx.emulator.physics_process`) only gets the tick's set-points
+   here; its readings are taken when they come (the thread waits on their pipe too);
 4. log the frames it answered (after the replies went out; ``grasper emulator -vv`` hands
-   the records to a logging thread, so even a slow terminal never delays a reply).
+   the lines to a process of their own, so even a slow terminal never delays a reply).
+
+With ``priority="high"`` the thread asks the scheduler for precedence over ordinary
+processes, so that a busy machine does not delay a reply either: the real-time policy
+``SCHED_FIFO`` where permitted (root, CAP_SYS_NICE, an RLIMIT_RTPRIO), else a negative
+nice, else nothing (:attr:`RtxEmulator.priority` says which).  ``grasper emulator`` also
+runs the physics in another process (:mod:`grasper.rtx.emulator.physics_process`), so the
+thread only computes the controller.
 
 ``clock="deterministic"`` (the default here, for tests and benches) advances controller
 time by ``tick_s`` per frame instead; ``grasper emulator`` runs the realtime clock unless
@@ -33,6 +42,7 @@ import tty
 from collections import deque
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import Literal
 
 from grasper.rtx.emulator.arm_backend import ArmBackend
 from grasper.rtx.emulator.box import Clock, ControllerBox, EmulatorStats, Served
@@ -41,12 +51,33 @@ from grasper.rtx.emulator.faults import FaultInjector, FaultPlan
 from grasper.rtx.emulator.framing import STRICT_TOLERANCE_S
 from grasper.rtx.protocol import FRAME_S
 
-__all__ = ["RtxEmulator", "EmulatorStats", "MAX_LAG_S"]
+__all__ = ["RtxEmulator", "EmulatorStats", "MAX_LAG_S", "RT_PRIORITY", "raise_thread_priority"]
 
 logger = logging.getLogger(__name__)
 
 IDLE_WAIT_S = 0.05  # select timeout when nothing is due
 MAX_LAG_S = 0.25  # realtime: a backlog of servo ticks longer than this is dropped
+RT_PRIORITY = 20  # SCHED_FIFO priority of a priority="high" serving thread (1..99)
+HIGH_NICE = -10  # its niceness where the real-time policy is not permitted
+Priority = Literal["normal", "high"]
+
+
+def raise_thread_priority(rt_priority: int = RT_PRIORITY, nice: int = HIGH_NICE) -> str:
+    """Give the calling thread precedence over ordinary processes, as far as permitted.
+
+    Tries SCHED_FIFO at `rt_priority` (reset on fork, so no child inherits it), then the
+    niceness `nice`; returns what it got ("SCHED_FIFO 20", "nice -10" or "normal ...").
+    """
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO | os.SCHED_RESET_ON_FORK, os.sched_param(rt_priority))
+        return f"SCHED_FIFO {rt_priority}"
+    except (AttributeError, OSError):
+        pass
+    try:
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), nice)
+        return f"nice {nice}"
+    except (AttributeError, OSError):
+        return "normal (raising the priority is not permitted)"
 
 
 class RtxEmulator:
@@ -63,7 +94,10 @@ class RtxEmulator:
         initial_ip: int = 0,
         strict_timing: bool = False,
         strict_tolerance_s: float = STRICT_TOLERANCE_S,
+        priority: Priority = "normal",
     ) -> None:
+        if priority not in ("normal", "high"):
+            raise ValueError(f"`priority` must be 'normal' or 'high', got {priority!r}")
         self.box = ControllerBox(backend, clock=clock, tick_s=tick_s, frame_timeout_s=frame_timeout_s,
                                  faults=faults, initial_ip=initial_ip, strict_timing=strict_timing,
                                  strict_tolerance_s=strict_tolerance_s)
@@ -76,8 +110,12 @@ class RtxEmulator:
         self._seq = 0
         self._last_due = 0.0
         self.lost_s = 0.0  # realtime: controller time dropped after the thread fell behind
-        self.reply_times: deque[float] | None = None  # monotonic time of each reply written, if kept
+        self.reply_times: deque[tuple[float, float]] | None = None  # (read, written) per reply, if kept
+        self._read_at = 0.0  # when the bytes last read were read (monotonic)
         self.port = ""
+        self.want_priority: Priority = priority
+        self.priority = "normal"  # what the serving thread got (see raise_thread_priority)
+        self._started = threading.Event()
 
     # -- lifecycle ------------------------------------------------------------------------
     def start(self) -> str:
@@ -88,8 +126,11 @@ class RtxEmulator:
         self.port = os.ttyname(self._slave)
         self._stop.clear()
         self._thread = threading.Thread(target=self._run, name="rtx-emulator", daemon=True)
+        self._started.clear()
         self._thread.start()
-        logger.info("RTX emulator on %s (%s clock, tick %.3f s)", self.port, self.clock, self.tick_s)
+        self._started.wait(timeout=2.0)
+        logger.info("RTX emulator on %s (%s clock, tick %.3f s, serving thread: %s)", self.port,
+                    self.clock, self.tick_s, self.priority)
         return self.port
 
     def stop(self) -> None:
@@ -119,8 +160,9 @@ class RtxEmulator:
         """The last frames answered: (ip, frame in, reply out)."""
         return self.box.frames
 
-    def keep_reply_times(self, n: int = 100_000) -> deque[float]:
-        """Record the monotonic clock (system-wide) as each reply is written: the last `n`."""
+    def keep_reply_times(self, n: int = 100_000) -> deque[tuple[float, float]]:
+        """Record, for each reply written (the last `n`), the monotonic clock (system-wide) when
+        the bytes that completed its frame were read and when the reply was written."""
         self.reply_times = deque(maxlen=n)
         return self.reply_times
 
@@ -147,9 +189,14 @@ class RtxEmulator:
 
     # -- the loop -------------------------------------------------------------------------
     def _run(self) -> None:
+        if self.want_priority == "high":
+            self.priority = raise_thread_priority()
+        self._started.set()
         realtime = self.clock == "realtime"
         next_tick = time.monotonic() + self.tick_s
         while not self._stop.is_set():
+            readings = self.box.reading_fd()  # a mechanism in another process: its readings' pipe
+            watch = [self._master] if readings is None else [self._master, readings]
             now = time.monotonic()
             due = [IDLE_WAIT_S]
             deadline = self.box.deadline()
@@ -160,10 +207,13 @@ class RtxEmulator:
             if realtime:
                 due.append(next_tick - now)
             try:
-                ready, _, _ = select.select([self._master], [], [], max(0.0, min(due)))
+                ready, _, _ = select.select(watch, [], [], max(0.0, min(due)))
             except (OSError, ValueError):
                 break
-            served = self._read_and_answer() if ready else []
+            served = self._read_and_answer() if self._master in ready else []
+            if readings is not None and readings in ready:
+                with self._lock:
+                    self.box.sense()
             now = time.monotonic()
             with self._lock:
                 expired = self.box.expire(now)
@@ -182,7 +232,7 @@ class RtxEmulator:
         except OSError:
             time.sleep(IDLE_WAIT_S)  # no client has the slave open
             return []
-        now = time.monotonic()
+        now = self._read_at = time.monotonic()
         with self._lock:
             served = self.box.receive(chunk, now)
         self._send(served, now)
@@ -226,7 +276,7 @@ class RtxEmulator:
             if n == 0:
                 return
         if self.reply_times is not None:
-            self.reply_times.append(time.monotonic())
+            self.reply_times.append((self._read_at, time.monotonic()))
 
     def _tick(self, next_tick: float, now: float) -> float:
         if now - next_tick > MAX_LAG_S:
