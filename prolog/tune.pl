@@ -101,7 +101,12 @@ depends on*, not its raw margin:
 
 Suspects are tried in order of R (smallest first; tests with an unknown
 bound after those with a known one, by M), and the tuning proof is built
-for the first one whose PS_up can be proved; the proof records the whole
+for the first one whose PS_up can be proved, unless another plausible test
+is as suspect (R within 0.1 of it) and would tune one of the same
+parameters the other way: then the evidence cannot tell which test the
+world falsified (beside a neighbour, an opening midway between the
+object's and the neighbour's failure points has equal margins both ways)
+and the failure is *unexplained*, nothing tuned; the proof records the whole
 ranking as `Test-relative_margin(M, B, R)` (R `infinite` when B = 0).  If
 no test under the justification is plausibly falsified the failure is
 *unexplained*: nothing is tuned, and tune/5 returns
@@ -165,13 +170,29 @@ tune_(S, T, Proof, GenProof, Just0, Tuning) :-
     ;   Ranked \== [],
         (   member(s(_, TId, TG, RM), Ranked), plausible_(RM),
             ps_up_all_(S, T, TId, Proofs, Tuned), Proofs \== []
-        ->  Tuning = tuning(TG, [proof(most_suspect(TG, RM),
-                                       suspect_ranking(Ranking), Proofs)],
-                            Tuned, Values)
+        ->  (   equally_suspect_opposite_(S, T, Ranked, TId, RM, Tuned)
+            ->  Tuning = unexplained(Just, Ranking, Values)
+            ;   Tuning = tuning(TG, [proof(most_suspect(TG, RM),
+                                           suspect_ranking(Ranking), Proofs)],
+                                Tuned, Values)
+            )
         ;   \+ ( member(s(_, _, _, RM), Ranked), plausible_(RM) )
         ->  Tuning = unexplained(Just, Ranking, Values)
         )
     ).
+
+% equally_suspect_opposite_(S, T, Ranked, TId, RM, Tuned): another plausible
+% test, as suspect as the most suspect one (relative margins within
+% suspect_tie_/1), would tune one of the same parameters the other way: the
+% evidence does not say which the world falsified, so nothing is tuned.
+equally_suspect_opposite_(S, T, Ranked, TId, relative_margin(_, _, R1), Tuned) :-
+    number(R1), suspect_tie_(Eps),
+    member(s(_, TId2, _, RM2), Ranked), TId2 \== TId, plausible_(RM2),
+    RM2 = relative_margin(_, _, R2), number(R2), abs(R2 - R1) =< Eps,
+    ps_up_all_(S, T, TId2, _, Tuned2),
+    member(P-D1, Tuned), member(P-D2, Tuned2), D1 \== D2, !.
+
+suspect_tie_(0.1).          % relative margins this close are equally suspect
 
 name_quantity_(V, N, N1) :- format(atom(V), 'Q~d', [N]), N1 is N + 1.
 
@@ -528,8 +549,19 @@ ranking_line_(Values, G-RM, Line) :-
 %
 %   For an `unexplained(Goal, Ranking, Values)` result: "no test under
 %   <Goal's name> is within its error bound (closest: <test> margin M vs
-%   bound B)", the closest being the first of the ranking.
+%   bound B)", the closest being the first of the ranking; or, when the
+%   most suspect tests were equally suspect and pulled a parameter both
+%   ways, "the most suspect tests under <Goal's name> pull a parameter
+%   both ways equally (first: ...)".
 
+unexplained_summary(unexplained(Just, [G-relative_margin(M, B, R)|_], Values), Text) :-
+    plausible_(relative_margin(M, B, R)), !,
+    functor(Just, JName, _),
+    specific_goal_text_(G, Values, GT),
+    maplist(num_text_, [M, B], [MT, BT]),
+    format(string(Text),
+           "the most suspect tests under ~w pull a parameter both ways equally (first: ~s margin ~s vs bound ~s)",
+           [JName, GT, MT, BT]).
 unexplained_summary(unexplained(Just, [G-relative_margin(M, B, _)|_], Values), Text) :-
     functor(Just, JName, _),
     specific_goal_text_(G, Values, GT),

@@ -123,7 +123,7 @@ test(only_plausible_tests_count_high_lift, [setup(reset_)]) :-
     assertion(Tuned == [lift_height-decrease]).
 
 test(conflict_picks_the_test_nearest_its_boundary,
-     [setup(( bounds_(100.0, 90.0), mid_lift_ ))]) :-
+     [setup(( bounds_(100.0, 85.0), mid_lift_ ))]) :-
     % equal raw margins (82.5), both within their bounds: the lift is pulled
     % both ways and nothing else is tunable, so the most suspect test (the
     % smaller margin relative to its bound: the gap, 0.825) is tuned
@@ -137,8 +137,18 @@ test(conflict_picks_the_test_nearest_its_boundary,
     checked_(subsumes_term([clears(_, _)-relative_margin(_, _, _),
                             le(_, _)-relative_margin(_, _, _)], Ranking)),
     Ranking = [_, _-relative_margin(M2, B2, R2)],
-    assertion(M2 =:= 82.5), assertion(B2 =:= 90.0),
-    assertion(abs(R2 - 82.5/90) < 1.0e-9).
+    assertion(M2 =:= 82.5), assertion(B2 =:= 85.0),
+    assertion(abs(R2 - 82.5/85) < 1.0e-9).
+
+test(equally_suspect_tests_pulling_both_ways_tune_nothing,
+     [setup(( bounds_(100.0, 90.0), mid_lift_ ))]) :-
+    % 0.825 and 0.917: within 0.1 of each other, one wants the lift up, the
+    % other down: the evidence does not say which, so nothing is tuned
+    explain_(path_clear, P, GP, Just),
+    tune(lift, P, GP, Just, Tuning),
+    checked_(subsumes_term(unexplained(path_clear(_, _), [_, _], _), Tuning)),
+    unexplained_summary(Tuning, Text),
+    assertion(sub_string(Text, _, _, _, "pull a parameter both ways equally")).
 
 test(suspects_ranked_by_margin_relative_to_error_bound,
      [setup(( bounds_(50.0, 100.0), mid_lift_ ))]) :-
