@@ -88,13 +88,13 @@ def bench_configs(*, quick: bool, seeds: tuple[int, ...], workers: int = 0) -> d
     """The paired evaluations `make bench` runs (quick: a smoke run of the same shape)."""
     if quick:
         seeds = seeds[:2]
-    n, n_transfer, n_clutter = (12, 8, 10) if quick else (60, 60, 40)
+    n, n_transfer, n_clutter, n_complex = (12, 8, 10, 8) if quick else (60, 60, 60, 40)
     baselines = () if quick else BASELINES
     return {
         "low clutter": CompareConfig(seeds=seeds, trials=n, clutter=("low",), pieces=("train",), transfer="heldout",
                                      transfer_trials=n_transfer, baselines=baselines, workers=workers),
         "high clutter": CompareConfig(seeds=seeds, trials=n_clutter, clutter=("high",), pieces=("train",),
-                                      transfer="complex", transfer_trials=n_clutter, baselines=baselines,
+                                      transfer="complex", transfer_trials=n_complex, baselines=baselines,
                                       workers=workers),
     }
 

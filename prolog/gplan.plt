@@ -190,14 +190,14 @@ test(stored_plans_follow_re_tuned_parameter_rules,
     plan_goal(grasper_domain, grasp_object(g, o1), _, false),
     plan_goal(grasper_domain, grasp_object(g, o1), Id0, true),  % rules compiled
     plan_parameter_values(Id0, PVs0),
-    memberchk(opening_width-chosen_opening_width(_, _, _, _, _, W0), PVs0),
+    memberchk(opening_width-chosen_opening_width(_, _, _, _, _, _, _, _, _, W0), PVs0),
     refine_step(Id0, 2, ['force(zed)'-60, 'position(zed)'-6], t1, _, _),
     forall(between(1, 8, Seed),
            ( domain_scene_(Seed, 6), assertion(domain_same_(grasp_object(g, o1))) )),
     domain_scene_(2, 6),
     plan_goal(grasper_domain, grasp_object(g, o1), Id1, Stored),
     plan_parameter_values(Id1, PVs1),
-    memberchk(opening_width-chosen_opening_width(_, _, _, _, _, W1), PVs1),
+    memberchk(opening_width-chosen_opening_width(_, _, _, _, _, _, _, _, _, W1), PVs1),
     assertion(Stored == true),
     assertion(W1 > W0).
 
@@ -207,7 +207,7 @@ test(the_compiled_plan_calls_operational_predicates_directly,
     plan_goal(grasper_domain, grasp_object(g, o1), _, _),
     gplan_clause(grasper_domain, grasp_object(_, _), (_ :- Body)),
     forall(body_goal_(Body, G), assertion(direct_goal_(grasper_domain, G))),
-    assertion(( body_goal_(Body, grasper_domain:L), L = min_span_for_object(_, _, _, _, _, _, _) )).
+    assertion(( body_goal_(Body, grasper_domain:L), L = object_extents(_, _, _, _, _, _, _, _, _, _, _) )).
 
 test(plan_records_are_kept_for_the_latest_200_plans,
      [setup(domain_reset_), cleanup(domain_reset_)]) :-
@@ -226,29 +226,72 @@ test(plan_records_are_kept_for_the_latest_200_plans,
 
 :- begin_tests(grasper_domain_memo).
 
-py_calls_(G, N) :-
-    G = grasper_domain:min_span_for_object(o1, 330, 0, 0, 20, _, _),
+% site_calls_(-N): the new site memo entries of calling object_extents/11 and
+% neighbour_gaps/11 twice each at one grasp site (one py_call: they share
+% grasper.geometry:grasp_site/10).
+site_calls_(N) :-
     grasper_scene:scene_generation(Gen),
-    aggregate_all(count, grasper_domain:span_memo_(Gen, _, _, _, _, _, _, _), N0),
-    G, G,
-    aggregate_all(count, grasper_domain:span_memo_(Gen, _, _, _, _, _, _, _), N1),
+    aggregate_all(count, grasper_domain:site_memo_(Gen, _, _, _, _, _, _, _, _, _, _, _, _, _), N0),
+    E = grasper_domain:object_extents(o1, 330, 0, 0, 20, 1, 1, 2, 1, _, _),
+    G = grasper_domain:neighbour_gaps(o1, 330, 0, 0, 20, 1, 1, 2, 1, _, _),
+    E, G, E, G,
+    aggregate_all(count, grasper_domain:site_memo_(Gen, _, _, _, _, _, _, _, _, _, _, _, _, _), N1),
     N is N1 - N0.
 
-test(min_span_is_computed_once_per_scene_and_arguments, [true(N-M == 1-1)]) :-
-    domain_scene_(3, 3),
-    py_calls_(_, N),
-    domain_scene_(3, 3),          % a new scene: computed again, old results gone
-    py_calls_(_, M),
+side_calls_(N) :-
     grasper_scene:scene_generation(Gen),
-    assertion(\+ ( grasper_domain:span_memo_(G2, _, _, _, _, _, _, _), G2 \== Gen )).
+    aggregate_all(count, grasper_domain:side_memo_(Gen, _, _, _, _, _, _, _), N0),
+    G = grasper_domain:neighbour_side(o1, 330, 0, 0, 20, _, _),
+    G, G,
+    aggregate_all(count, grasper_domain:side_memo_(Gen, _, _, _, _, _, _, _), N1),
+    N is N1 - N0.
 
-test(a_memoized_span_is_the_computed_one) :-
+clear_calls_(N) :-
+    grasper_scene:scene_generation(Gen),
+    aggregate_all(count, grasper_domain:clear_memo_(Gen, _, _, _, _, _, _, _, _, _), N0),
+    G = grasper_domain:neighbour_clear_shift(o1, 330, 0, 0, 20, 1, 3.0, 10.0, _),
+    G, G,
+    aggregate_all(count, grasper_domain:clear_memo_(Gen, _, _, _, _, _, _, _, _, _), N1),
+    N is N1 - N0.
+
+test(grasp_site_is_computed_once_per_scene_and_arguments,
+     [true(N-M-NS-NC == 1-1-1-1)]) :-
+    domain_scene_(3, 3),
+    site_calls_(N),
+    side_calls_(NS),
+    clear_calls_(NC),
+    domain_scene_(3, 3),          % a new scene: computed again, old results gone
+    site_calls_(M),
+    grasper_scene:scene_generation(Gen),
+    assertion(\+ ( grasper_domain:site_memo_(G2, _, _, _, _, _, _, _, _, _, _, _, _, _),
+                   G2 \== Gen )),
+    assertion(\+ ( grasper_domain:side_memo_(G3, _, _, _, _, _, _, _), G3 \== Gen )),
+    assertion(\+ ( grasper_domain:clear_memo_(G4, _, _, _, _, _, _, _, _, _), G4 \== Gen )).
+
+test(a_memoized_grasp_site_is_the_computed_one) :-
     domain_scene_(4, 3),
     grasper_scene:object_polygon(o1, Vs),
-    py_call('grasper.geometry':min_span(Vs, 331, 1, 10, 20), L0-R0),
-    grasper_domain:min_span_for_object(o1, 331, 1, 10, 20, L1, R1),
-    grasper_domain:min_span_for_object(o1, 331, 1, 10, 20, L2, R2),
-    assertion(L0-R0 == L1-R1), assertion(L1-R1 == L2-R2).
+    grasper_scene:other_polygons(o1, Ps),
+    py_call('grasper.geometry':grasp_site(Vs, Ps, 331, 1, 10, 20, 1, -1, 2, 1),
+            -(N0, F0, NG0, FG0)),
+    grasper_domain:object_extents(o1, 331, 1, 10, 20, 1, -1, 2, 1, N1, F1),
+    grasper_domain:neighbour_gaps(o1, 331, 1, 10, 20, 1, -1, 2, 1, NG1, FG1),
+    grasper_domain:object_extents(o1, 331, 1, 10, 20, 1, -1, 2, 1, N2, F2),
+    grasper_domain:neighbour_gaps(o1, 331, 1, 10, 20, 1, -1, 2, 1, NG2, FG2),
+    assertion(N0-F0-NG0-FG0 == N1-F1-NG1-FG1),
+    assertion(N1-F1-NG1-FG1 == N2-F2-NG2-FG2).
+
+test(a_memoized_neighbour_side_and_clear_shift_are_the_computed_ones) :-
+    domain_scene_(4, 3),
+    grasper_scene:other_polygons(o1, Ps),
+    py_call('grasper.geometry':neighbour_side(Ps, 331, 1, 10, 20), Su0-Sv0),
+    grasper_domain:neighbour_side(o1, 331, 1, 10, 20, Su1, Sv1),
+    grasper_domain:neighbour_side(o1, 331, 1, 10, 20, Su2, Sv2),
+    assertion(Su0-Sv0 == Su1-Sv1), assertion(Su1-Sv1 == Su2-Sv2),
+    py_call('grasper.geometry':clear_shift(Ps, 331, 1, 10, 20, Sv0, 3.0, 10.0), V0),
+    grasper_domain:neighbour_clear_shift(o1, 331, 1, 10, 20, Sv0, 3.0, 10.0, V1),
+    grasper_domain:neighbour_clear_shift(o1, 331, 1, 10, 20, Sv0, 3.0, 10.0, V2),
+    assertion(V0 == V1), assertion(V1 == V2).
 
 :- end_tests(grasper_domain_memo).
 

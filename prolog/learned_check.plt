@@ -20,12 +20,20 @@ scene_ :-
                       X is 330 + 20*cos(A), Y is 14*sin(A) ), Vs),
     grasper_scene:scene_assert([object(o1, Vs)], o1, gripper(g, 10, 90, 20, 8)).
 
+% A trapezoid whose first face pair is 35 deg apart: within the angle error
+% bound of the 60 deg limit, so a slip there tunes the face angle.
+wedge_scene_ :-
+    grasper_scene:scene_assert([object(o1, [[310, -15], [350, -15], [350, 45],
+                                            [310, 17]])],
+                               o1, gripper(g, 10, 90, 20, 8)).
+
 % What a run that tuned the opening once, then the face angle once, saves.
 learned_clauses_(Clauses) :-
     reset_, scene_,
     grasper_plan:plan_goal(grasper_domain, grasp_object(g, o1), Id1, _),
     grasper_plan:refine_step(Id1, 2, ['force(zed)'-60, 'position(zed)'-6],
                              t1, _, _),
+    wedge_scene_,
     grasper_plan:plan_goal(grasper_domain, grasp_object(g, o1), Id2, _),
     grasper_plan:refine_step(Id2, 3, [opening-2.0], t2, _, _),
     grasper_params:params_snapshot(grasper_domain, C1),
@@ -62,6 +70,7 @@ test("every clause a learning run saves passes, and they fit together",
      [ true(Problems == []) ]) :-
     learned_clauses_(Clauses),
     assertion(member(learned_rule(grasp_faces, _, _, _, _), Clauses)),
+    assertion(member(learned_context(opening_width, _, where(room, _, _)), Clauses)),
     assertion(member(learned_plan(_, _, _, _), Clauses)),
     forall(member(C, Clauses), check_(C)),
     lined_(Clauses, Lined),
@@ -132,7 +141,7 @@ test("a number beyond 1e12 or not finite is refused") :-
     check_(Ok).
 
 test("param/2 belongs in plan conditions, not in rule bodies") :-
-    rule_with_body_([param(opening_width, chosen_opening_width(_, _, _, _, _, _))], C),
+    rule_with_body_([param(opening_width, chosen_opening_width(_, _, _, _, _, _, _, _, _, _))], C),
     refused_(C, learned_goal, _).
 
 test("an operator step that is no instance of the theory's is refused",
@@ -149,7 +158,7 @@ test("a plan whose proof does not match its conditions is refused",
              Kind, _).
 
 test("a rule whose head is not its parameter's goal is refused") :-
-    refused_(learned_rule(opening_width, r1, chosen_opening_width(g, _, _, _, _, _),
+    refused_(learned_rule(opening_width, r1, chosen_opening_width(g, _, _, _, _, _, _, _, _, _),
                           [], l_high), parameter_rule_head, _).
 
 test("an expression outside grasper_params' syntax is refused") :-
@@ -161,6 +170,16 @@ test("an expression outside grasper_params' syntax is refused") :-
     check_(learned_preference(opening_width, p1, increasing,
                               mid(ctx(object_width), l_high) - 2,
                               origin(trial(t1), expectation("x", []), tuning(t)))).
+
+test("a context is where(room, =< or >, Bound), else refused",
+     [ true(sub_string(Why, _, _, _, "where(room")) ]) :-
+    check_(learned_context(opening_width, p1, where(room, =<, 40.0))),
+    check_(learned_context(opening_width, p1, where(room, >, 0))),
+    forall(member(W, [none, where(room, <, 40.0), where(room, >, -1), where(gap, >, 1),
+                      where(room, >, _), _]),
+           assertion(refused_(learned_context(opening_width, p1, W),
+                              preference_context, _))),
+    refused_(learned_context(opening_width, p1, somewhere), preference_context, Why).
 
 test("an undeclared parameter and an unknown kind of clause are refused") :-
     forall(member(C-K, [learned_order(no_param, [])-parameter,
@@ -204,14 +223,20 @@ rule_without_prefs_(Cs0, Cs) :-
 exclude_prefs_(P, Cs0, Cs) :-
     findall(C, ( member(C, Cs0),
                  \+ C = learned_preference(P, _, _, _, _),
+                 \+ C = learned_context(P, _, _),
                  \+ C = learned_order(P, _) ), Cs).
 
+% (in the same context, if it has one)
 same_pref_twice_(Cs0, Cs) :-
     member(learned_preference(P, Id, R, F, O), Cs0), !,
     atom_concat(Id, '_copy', Id2),
     select(learned_order(P, Ids), Cs0, learned_order(P, Ids2), Cs1),
     append(Ids, [Id2], Ids2),
-    append(Cs1, [learned_preference(P, Id2, R, F, O)], Cs).
+    (   memberchk(learned_context(P, Id, W), Cs0)
+    ->  Ctx = [learned_context(P, Id2, W)]
+    ;   Ctx = []
+    ),
+    append([Cs1, [learned_preference(P, Id2, R, F, O)], Ctx], Cs).
 
 increasing_at_l_high_(Cs0, Cs) :-
     select(learned_preference(opening_width, Id, increasing, _, O), Cs0,
@@ -228,6 +253,57 @@ faces_out_of_order_(Cs0, Cs) :-
            learned_order(grasp_faces, Ids2), Cs1),
     append(Ids, [late], Ids2),
     append(Cs1, [learned_preference(grasp_faces, late, decreasing, F2, O)], Cs).
+
+context_of_unknown_(Cs0, Cs) :-
+    append(Cs0, [learned_context(opening_width, ghost, where(room, >, 40.0))], Cs).
+
+% The context a preference of opening_width holds in, in the clauses.
+context_in_(Cs, Id, W) :-
+    (   memberchk(learned_context(opening_width, Id, W0), Cs) -> W = W0 ; W = none ).
+
+other_context_(none, where(room, >, 40.0)).
+other_context_(where(room, =<, B), where(room, >, B)).
+other_context_(where(room, >, B), where(room, =<, B)).
+
+context_twice_(Cs0, Cs) :-
+    member(learned_preference(opening_width, Id, _, _, _), Cs0), !,
+    context_in_(Cs0, Id, W),
+    other_context_(W, W2),
+    append(Cs0, [learned_context(opening_width, Id, W2)], Cs1),
+    (   W == none
+    ->  other_context_(W2, W3), append(Cs1, [learned_context(opening_width, Id, W3)], Cs)
+    ;   Cs = Cs1
+    ).
+
+% The same preference, but in the other context: no duplicate.
+same_pref_other_context_(Cs0, Cs) :-
+    member(learned_preference(opening_width, Id, R, F, O), Cs0), !,
+    context_in_(Cs0, Id, W),
+    other_context_(W, W2),
+    atom_concat(Id, '_other', Id2),
+    select(learned_order(opening_width, Ids), Cs0, learned_order(opening_width, Ids2), Cs1),
+    append(Ids, [Id2], Ids2),
+    (   W == none
+    ->  other_context_(W2, W1), Cs2 = [learned_context(opening_width, Id, W1)|Cs1]
+    ;   Cs2 = Cs1
+    ),
+    append(Cs2, [learned_preference(opening_width, Id2, R, F, O),
+                 learned_context(opening_width, Id2, W2)], Cs).
+
+test("a context naming no preference of its parameter is a problem",
+     [ true(sub_string(M, _, _, _, "ghost")) ]) :-
+    problem_after_(context_of_unknown_, _, M).
+
+test("a preference with two contexts is a problem",
+     [ true(sub_string(M, _, _, _, "used twice")) ]) :-
+    problem_after_(context_twice_, _, M).
+
+test("the same preference in two contexts is not a duplicate",
+     [ true(Problems == []) ]) :-
+    learned_clauses_(Cs0),
+    once(same_pref_other_context_(Cs0, Cs)),
+    lined_(Cs, Lined),
+    findall(L-M, learned_set_problem(grasper_domain, Lined, L, M), Problems).
 
 test("a preference id used twice is a problem at the second line",
      [ true(sub_string(M, _, _, _, "used twice")) ]) :-

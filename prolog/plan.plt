@@ -27,8 +27,8 @@ test(operators_and_monitors_in_figure_7_form, [setup(reset_)]) :-
     assertion(Rec == [position(zed), force(zed)]),
     assertion(Exp == lt(force(zed), 30)),
     assertion(subsumes_term(le(position(zed), _), Term)),
-    assertion(subsumes_term(no_gripper_collision(g, _, _, _, _, o1), Just)),
-    nth0(4, Ops, op(lift, _, monitor(_, _, _, stable_grasp(o1, _, _, _)))).
+    assertion(subsumes_term(no_gripper_collision(g, o1, _, _, _, _, _, _, _, _), Just)),
+    nth0(4, Ops, op(lift, _, monitor(_, _, _, stable_grasp(g, o1, _, _, _, _)))).
 
 test(expectations_are_checked_here, [setup(reset_)]) :-
     plan_(Id, _),

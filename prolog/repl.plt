@@ -55,6 +55,6 @@ test(rules_text_is_prolog_that_reads_back) :-
     split_string(S, "\n", "", [Comment|_]),
     assertion(sub_string(Comment, 0, _, _, "% rule ")),
     term_string(T, S),
-    assertion(subsumes_term((chosen_opening_width(_, _, _, _, _, _) :- _), T)).
+    assertion(subsumes_term((chosen_opening_width(_, _, _, _, _, _, _, _, _, _) :- _), T)).
 
 :- end_tests(grasper_repl).

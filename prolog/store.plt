@@ -25,7 +25,7 @@ scene_ :-
 width_(W, Stored) :-
     grasper_plan:plan_goal(grasper_domain, grasp_object(g, o1), Id, Stored),
     grasper_plan:plan_parameter_values(Id, PVs),
-    memberchk(opening_width-chosen_opening_width(_, _, _, _, _, W), PVs).
+    memberchk(opening_width-chosen_opening_width(_, _, _, _, _, _, _, _, _, W), PVs).
 
 learn_once_ :-
     grasper_plan:plan_goal(grasper_domain, grasp_object(g, o1), Id, _),
@@ -50,6 +50,28 @@ test(round_trip_gives_the_same_choices, [setup(reset_)]) :-
     width_(W2, Stored),
     assertion(W2 =:= W1), assertion(Stored == true),
     prefs_(N), assertion(N == 1).
+
+test(a_preference_context_survives_the_round_trip, [setup(reset_), cleanup(reset_)]) :-
+    % a preference learned once (on the isolated piece), and one that holds
+    % only where the opening has little room, from the same tuning
+    tmp_kb_(D), scene_, learn_once_,
+    grasper_params:preference(grasper_domain, opening_width, _, _, _, Origin),
+    grasper_plan:plan_goal(grasper_domain, grasp_object(g, o1), Id, _),
+    grasper_plan:plan_parameter_values(Id, PVs),
+    memberchk(opening_width-Ctx, PVs),
+    Where = where(room, =<, 40.0),
+    grasper_params:post_preference(grasper_domain, opening_width, decreasing, l_high,
+                                   Ctx, Origin, Where, PId),
+    findall(I-W, grasper_params:preference_where(grasper_domain, opening_width, I, W), IWs0),
+    assertion(memberchk(PId-Where, IWs0)),
+    learned_save(grasper_domain, D, F),
+    read_file_to_string(F, S, []),
+    assertion(sub_string(S, _, _, _, "learned_context(opening_width")),
+    reset_,
+    assertion(\+ grasper_params:preference_where(grasper_domain, opening_width, _, _)),
+    learned_load(grasper_domain, D),
+    findall(I-W, grasper_params:preference_where(grasper_domain, opening_width, I, W), IWs),
+    assertion(IWs == IWs0).
 
 test(learned_file_is_readable_prolog_with_a_header, [setup(reset_)]) :-
     tmp_kb_(D), scene_, learn_once_,

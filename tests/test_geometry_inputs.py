@@ -41,6 +41,23 @@ SEEDED = settings(derandomize=True, database=None, deadline=None, max_examples=1
     (lambda: geometry.closest_distance([SQUARE, BOWTIE], 0, 0, 0, 20),
      "closest_distance: neighbour 2 of 2 is not a simple polygon: Self-intersection[5 5]"),
     (lambda: geometry.closest_distance([], 0, 0, 0, -1), "`band_mm` must be positive, got -1"),
+    (lambda: geometry.grasp_site(BOWTIE, [], 0, 0, 0, 20, 1, 1, 0, 0),
+     "grasp_site: the object is not a simple polygon: Self-intersection[5 5]"),
+    (lambda: geometry.grasp_site(SQUARE, [SQUARE, BOWTIE], 0, 0, 0, 20, 1, 1, 0, 0),
+     "grasp_site: neighbour 2 of 2 is not a simple polygon: Self-intersection[5 5]"),
+    (lambda: geometry.grasp_site(SQUARE, [], 0, 0, 0, 20, 0, 1, 0, 0),
+     "grasp_site: `su` and `sv` must be 1 or -1, got 0, 1"),
+    (lambda: geometry.grasp_site(SQUARE, [], 0, 0, 0, 20, 1, 1, NAN, 0), "`shift_mm` must be finite, got nan"),
+    (lambda: geometry.grasp_site(SQUARE, [], 0, 0, 0, 20, 1, 1, 0, "o"), "`offset_mm` must be a number, got 'o'"),
+    (lambda: geometry.grasp_site(SQUARE, [], 0, 0, 0, 0, 1, 1, 0, 0), "`band_mm` must be positive, got 0"),
+    (lambda: geometry.neighbour_side([BOWTIE], 0, 0, 0, 20),
+     "neighbour_side: neighbour 1 of 1 is not a simple polygon: Self-intersection[5 5]"),
+    (lambda: geometry.neighbour_side([], 0, 0, NAN, 20), "`angle_deg` must be finite, got nan"),
+    (lambda: geometry.clear_shift([SQUARE], 0, 0, 0, 20, 2, 3, 10), "clear_shift: `sv` must be 1 or -1, got 2"),
+    (lambda: geometry.clear_shift([BOWTIE], 0, 0, 0, 20, 1, 3, 10),
+     "clear_shift: neighbour 1 of 1 is not a simple polygon: Self-intersection[5 5]"),
+    (lambda: geometry.clear_shift([], 0, 0, 0, 20, 1, NAN, 10), "`margin_mm` must be finite, got nan"),
+    (lambda: geometry.clear_shift([], 0, 0, 0, 20, 1, 3, "x"), "`max_shift_mm` must be a number, got 'x'"),
     (lambda: geometry.face_pairs(BOWTIE), "face_pairs: the object is not a simple polygon: Self-intersection[5 5]"),
     (lambda: geometry.face_pairs(SQUARE[::-1]), "face_pairs: the object's vertices are clockwise (CCW expected)"),
     (lambda: geometry.face_pairs([(0, 0), (10, 0), (10, 0), (0, 10)]),
@@ -74,6 +91,11 @@ def test_no_geos_exception_escapes_whatever_the_polygons(target: list[tuple[floa
                                                          x: float, y: float, angle: float, band: float) -> None:
     for call in (lambda: geometry.min_span(target, x, y, angle, band),
                  lambda: geometry.closest_distance(others, x, y, angle, band),
+                 lambda: geometry.neighbour_side(others, x, y, angle, band),
+                 lambda: geometry.grasp_site(target, others, x, y, angle, band, 1, -1, x / 4, y / 4),
+                 lambda: geometry.grasp_site(target, others, x, y, angle, band, -1, 1, 0, 0),
+                 lambda: geometry.clear_shift(others, x, y, angle, band, 1, 3.0, band),
+                 lambda: geometry.clear_shift(others, x, y, angle, band, -1, 0.0, 1.0),
                  lambda: geometry.face_pairs(target),
                  lambda: geometry.polygon_problem(target)):
         try:
@@ -123,14 +145,14 @@ def test_a_polygon_prolog_cannot_take_is_a_planning_error_with_the_reason(kb: An
 def test_a_geometry_error_while_planning_is_a_refusal_with_its_message(kb: Any,
                                                                       monkeypatch: pytest.MonkeyPatch) -> None:
     def refuse(*_args: Any) -> Any:
-        raise GeometryError("min_span: the object is not a simple polygon: Self-intersection[1 2]")
+        raise GeometryError("grasp_site: the object is not a simple polygon: Self-intersection[1 2]")
 
-    monkeypatch.setattr(geometry, "min_span", refuse)
+    monkeypatch.setattr(geometry, "grasp_site", refuse)
     kb.assert_scene([_Obj("o1", [(x - 7.0, y) for x, y in TARGET])], "o1", 10.0)  # a new scene: no memo
     with pytest.raises(PlanningError) as info:
         kb.plan("o1")
     assert str(info.value) == ("No grasp exists for o1 in the current scene: the geometry refused the scene: "
-                               "min_span: the object is not a simple polygon: Self-intersection[1 2]")
+                               "grasp_site: the object is not a simple polygon: Self-intersection[1 2]")
     monkeypatch.undo()
     kb.assert_scene([_Obj("o1", TARGET)], "o1", 10.0)
     assert kb.plan("o1").params["face_pair"] == "f1-f3", "the next scene plans as usual"

@@ -49,7 +49,12 @@ def test_plan_is_typed_and_monitored(kb: KnowledgeBase) -> None:
     assert descend.monitor.record == ("position(zed)", "force(zed)")
     assert descend.monitor.justification.startswith("no_gripper_collision(")
     assert plan.operators[0].monitor is None
-    assert set(plan.params) >= {"opening_width_mm", "face_pair", "face_angle_deg", "grasp_x_mm", "grasp_y_mm", "grasp_angle_deg"}
+    # one entry per reported field of the theory's parameters (parameter_field/4); the point
+    # and angle of the grasp are the move_to step's
+    assert set(plan.params) >= {"opening_width_mm", "face_pair", "face_angle_deg", "grasp_shift_mm",
+                                "closing_offset_mm"}
+    assert not {"grasp_x_mm", "grasp_y_mm", "grasp_angle_deg"} & set(plan.params)
+    assert set(plan.operators[0].args) >= {"x_mm", "y_mm", "angle_deg"}
     assert plan.params["opening_width_mm"] == pytest.approx(plan.operators[1].args["width_mm"])
     assert plan.proof_nodes >= 200 and plan.proof_depth >= 8
     text, graph = kb.explanation(plan)
@@ -83,20 +88,23 @@ def test_refine_tunes_opening_width_and_persists(kb: KnowledgeBase, tmp_path: Pa
     assert (pref.parameter, pref.relation, pref.failure_point, pref.trial) == ("opening_width", "increasing", "l_low", "7")
     q = kb.quality_function("opening_width")
     assert q.quality[0] == 0.0 and q.quality[-1] == 1.0 and q.x[-1] == pytest.approx(90.0)
-    assert "distance_to_closest_object" in kb.rules_text("opening_width")
+    assert "neighbour_gaps" in kb.rules_text("opening_width")
 
 
 def test_stub_at_the_widest_opening_without_neighbour_is_unexplained(kb: KnowledgeBase) -> None:
     first = kb.refine(kb.plan("o1"), 2, STUB, trial_id=1)
     assert first.unexplained is False and first.tuned == (("opening_width", "increase"),)
-    assert first.suspect_ranking and "plausibly falsified" in first.suspect_ranking[0]
+    # only the object clearances were within their error bound: PS_up of the justification
+    # itself is proved, with no suspect ranking; the preference holds where it was learned
+    assert first.suspect_ranking == ()
+    assert first.contexts and "roomy" in first.contexts[0]
     wide = kb.plan("o1")
     assert wide.params["opening_width_mm"] == pytest.approx(90.0)
     ref = kb.refine(wide, 2, STUB, trial_id=2)
     assert ref.unexplained is True
     assert ref.tuned == () and ref.preferences == () and ref.tuning_id is None
     assert ref.notes and ref.notes[0].startswith("unexplained: no test under no_gripper_collision")
-    assert len(ref.suspect_ranking) == 3
+    assert len(ref.suspect_ranking) == 4  # both object clearances, both neighbour gaps
     assert all("not within its error bound" in line for line in ref.suspect_ranking)
     assert ref.tuning_proof_text.startswith("unexplained: ")
     assert len(kb.preferences()) == 1  # nothing learned

@@ -17,6 +17,7 @@ from typing import Any, Protocol
 
 from grasper import geometry, workcell
 from grasper.kb import Monitor, Operator
+from grasper.geometry import Vertices
 from grasper.perception import ObjectFacts
 
 __all__ = [
@@ -57,9 +58,9 @@ _GRIPPER = "g"  # the gripper's name in justifications, as in the scene facts
 class BaselinePlan:
     """A baseline's monitored grasp plan, shaped like :class:`grasper.kb.Plan`.
 
-    ``params`` holds GRASPER's keys (``opening_width_mm``, ``face_pair``,
-    ``face_angle_deg``, ``grasp_x_mm``, ``grasp_y_mm``, ``grasp_angle_deg``), the
-    ``face_separation_mm`` the close monitor expects, and the baseline's scores.
+    ``params`` holds GRASPER's keys (``face_pair``, ``face_angle_deg``, ``grasp_shift_mm``
+    and ``closing_offset_mm``, 0 for a baseline, ``opening_width_mm``), the
+    ``close_expected_mm`` the close monitor expects, and the baseline's scores.
     """
 
     plan_id: str
@@ -122,20 +123,24 @@ def _num(v: float) -> str:
 
 
 def monitored_operators(
-    target: str, cand: FaceCandidate, opening_mm: float
+    target: str, cand: FaceCandidate, opening_mm: float, close_mm: float | None = None
 ) -> tuple[Operator, ...]:
-    """GRASPER's six operators for grasping ``target`` on ``cand`` with ``opening_mm``.
+    """GRASPER's six operators for grasping ``target`` on ``cand`` with ``opening_mm``; the
+    close is expected at ``close_mm`` (default: the face separation).
 
     Same names, arguments, monitors (``Monitor.step`` = index) and text as the
-    operators ``kb.plan`` returns.
+    operators ``kb.plan`` returns.  A baseline grasps at the face pair's grasp point: the
+    justifications carry GRASPER's shift and closing offset as 0 and the neighbour's side
+    as (1, 1) (what ``kb.plan`` writes for a piece with no neighbour in the pads' band).
     """
     x, y, a, w = cand.x_mm, cand.y_mm, cand.grasp_angle_deg, float(opening_mm)
-    stable = f"stable_grasp({target},f{cand.i},f{cand.j},{_num(cand.angle_deg)})"
+    stable = f"stable_grasp({_GRIPPER},{target},f{cand.i},f{cand.j},{_num(cand.angle_deg)},0)"
     hold_exp = f"opening_change =< {_num(HOLD_OPENING_CHANGE_LIMIT_MM)}"
+    close = cand.separation_mm if close_mm is None else close_mm
     close_exp = (
-        f"|opening - {cand.separation_mm:.4g}| =< {_num(CLOSE_OPENING_TOLERANCE_MM)}"
+        f"|opening - {close:.4g}| =< {_num(CLOSE_OPENING_TOLERANCE_MM)}"
     )
-    no_coll = f"no_gripper_collision({_GRIPPER},{_num(x)},{_num(y)},{_num(a)},{_num(w)},{target})"
+    no_coll = f"no_gripper_collision({_GRIPPER},{target},{_num(x)},{_num(y)},{_num(a)},1,1,0,0,{_num(w)})"
     return (
         Operator("move_to", {"x_mm": x, "y_mm": y, "z_mm": SAFE_HEIGHT_MM, "angle_deg": a}, None),
         Operator("open_to", {"width_mm": w}, None),
@@ -182,7 +187,7 @@ def check_step(plan: BaselinePlan, step: int, readings: Mapping[str, float]) -> 
     if op.name == "descend":
         ok = _reading(readings, "force(zed)") < MONITOR_FORCE_LIMIT
     elif op.name == "close":
-        sep = float(plan.params["face_separation_mm"])
+        sep = float(plan.params["close_expected_mm"])
         ok = abs(_reading(readings, "opening") - sep) <= CLOSE_OPENING_TOLERANCE_MM
     else:
         ok = _reading(readings, "opening_change") <= HOLD_OPENING_CHANGE_LIMIT_MM
@@ -223,18 +228,30 @@ def face_candidates(
     return out
 
 
+def close_expected_mm(target_vertices: Vertices, cand: FaceCandidate) -> float:
+    """Where the close is expected to stop, as GRASPER's theory expects it: the flat pads meet
+    the object's whole extent across the closing axis within their band (for parallel faces
+    their separation; wider where the faces converge or another part reaches into the band)."""
+    near, far = geometry.min_span(target_vertices, cand.x_mm, cand.y_mm, cand.grasp_angle_deg,
+                                  workcell.PAD_WIDTH_MM)
+    return near + far
+
+
 def make_plan(
-    plan_id: str, target: str, cand: FaceCandidate, opening_mm: float, scores: Mapping[str, Any]
+    plan_id: str, target: str, cand: FaceCandidate, opening_mm: float, scores: Mapping[str, Any],
+    target_vertices: Vertices | None = None,
 ) -> BaselinePlan:
-    """A :class:`BaselinePlan` for ``cand`` with ``opening_mm`` and the baseline's ``scores``."""
+    """A :class:`BaselinePlan` for ``cand`` with ``opening_mm`` and the baseline's ``scores``;
+    the close expectation from ``target_vertices`` (:func:`close_expected_mm`), or the face
+    separation if they are not given."""
+    close = cand.separation_mm if target_vertices is None else close_expected_mm(target_vertices, cand)
     params: dict[str, Any] = {
-        "opening_width_mm": float(opening_mm),
         "face_pair": cand.label,
         "face_angle_deg": cand.angle_deg,
-        "grasp_x_mm": cand.x_mm,
-        "grasp_y_mm": cand.y_mm,
-        "grasp_angle_deg": cand.grasp_angle_deg,
-        "face_separation_mm": cand.separation_mm,
+        "grasp_shift_mm": 0,
+        "closing_offset_mm": 0,
+        "opening_width_mm": float(opening_mm),
+        "close_expected_mm": close,
     }
     params.update(scores)
-    return BaselinePlan(plan_id, target, params, monitored_operators(target, cand, opening_mm))
+    return BaselinePlan(plan_id, target, params, monitored_operators(target, cand, opening_mm, close))

@@ -105,7 +105,8 @@ class TabularBaseline:
         est, cand, w, cell = ties[int(self._rng.integers(len(ties)))]
         self._count += 1
         logger.debug("tabular %s: %s W=%.1f cell %s (%.2f)", target, cand.label, w, cell, est)
-        return make_plan(f"tabular_{self._count}", target, cand, w, {"cell": cell, "cell_estimate": est})
+        return make_plan(f"tabular_{self._count}", target, cand, w, {"cell": cell, "cell_estimate": est},
+                         target_vertices=obj.vertices_mm)
 
     def check(self, plan: BaselinePlan, step: int, readings: Mapping[str, float]) -> BaselineVerdict:
         """GRASPER's expectation of step ``step`` on ``readings``."""

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from grasper.baselines import BASELINE_NAMES, make_baseline
 from grasper.baselines.plan import check_step, face_candidates, make_plan
+from grasper.kb import KnowledgeBase
 
 from .scenes import rectangle
 
@@ -14,12 +17,13 @@ GRASPER_OPERATORS = [
     ("move_to", {"x_mm": 330.0, "y_mm": 0.0, "z_mm": 40.0, "angle_deg": 90.0}, None),
     ("open_to", {"width_mm": 20.0}, None),
     ("descend", {"z_mm": 1.0}, (2, ("position(zed)", "force(zed)"), "force(zed) < 30",
-                                "position(zed) =< 1.0", "no_gripper_collision(g,330.0,0.0,90.0,20.0,o1)")),
-    ("close", {}, (3, ("opening",), "|opening - 20| =< 4.0", "stalled(gripper)", "stable_grasp(o1,f1,f3,0.0)")),
+                                "position(zed) =< 1.0",
+                                "no_gripper_collision(g,o1,330.0,0.0,90.0,1,1,0,0,20.0)")),
+    ("close", {}, (3, ("opening",), "|opening - 20| =< 4.0", "stalled(gripper)", "stable_grasp(g,o1,f1,f3,0.0,0)")),
     ("lift", {"z_mm": 60.0}, (4, ("opening_change",), "opening_change =< 2.0", "position(zed) >= 60.0",
-                              "stable_grasp(o1,f1,f3,0.0)")),
+                              "stable_grasp(g,o1,f1,f3,0.0,0)")),
     ("hold", {"seconds": 1.0}, (5, ("opening_change",), "opening_change =< 2.0", "elapsed(1.0)",
-                                "stable_grasp(o1,f1,f3,0.0)")),
+                                "stable_grasp(g,o1,f1,f3,0.0,0)")),
 ]
 
 
@@ -28,13 +32,25 @@ def _plan(opening: float = 20.0):  # type: ignore[no-untyped-def]
     return make_plan("p", "o1", cand, opening, {})
 
 
-def test_operator_sequence_matches_grasper() -> None:
+def _operators(plan) -> list:  # type: ignore[no-untyped-def]
     got = []
-    for op in _plan().operators:
+    for op in plan.operators:
         m = op.monitor
         mon = None if m is None else (m.step, m.record, m.expectation, m.termination, m.justification)
         got.append((op.name, op.args, mon))
-    assert got == GRASPER_OPERATORS
+    return got
+
+
+def test_operator_sequence_matches_grasper() -> None:
+    assert _operators(_plan()) == GRASPER_OPERATORS
+
+
+def test_grasper_operators_are_what_kb_plan_returns(tmp_path: Path) -> None:
+    kb = KnowledgeBase(tmp_path, fresh=True)
+    kb.assert_scene([rectangle("o1", 330, 0, 40, 20)], "o1", 10.0)
+    plan = kb.plan("o1")
+    assert plan.params["opening_width_mm"] == pytest.approx(20.0)
+    assert _operators(plan) == GRASPER_OPERATORS
 
 
 @pytest.mark.parametrize(

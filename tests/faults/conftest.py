@@ -23,6 +23,7 @@ from grasper.kb import KnowledgeBase
 REPO = Path(__file__).resolve().parents[2]
 STUB = {"force(zed)": 60.0, "position(zed)": 6.0}  # a descent stopped on the piece: widen
 SQUEEZED = {"opening": 2.0}  # a close that ended far narrower than the faces: faces toward parallel
+# (on the wedge: its face angle, 35 deg, is within the angle error bound of the 60 deg limit)
 
 
 @dataclass(frozen=True)
@@ -38,10 +39,17 @@ def ellipse(name: str = "o1", cx: float = 330.0, cy: float = 0.0, rx: float = 20
     return Obj(name, pts)
 
 
+def wedge(name: str = "o1") -> Obj:
+    """A trapezoid whose first face pair is 35 deg apart (a slip there is blamed on the face
+    angle, within its error bound of the limit); its other sides are parallel."""
+    return Obj(name, ((310.0, -15.0), (350.0, -15.0), (350.0, 45.0), (310.0, 17.0)))
+
+
 def learn(kb: KnowledgeBase, step: int = 2, readings: dict[str, float] | None = None,
-          trial: str = "t1") -> None:
-    """Plan the canonical scene and refine one violation (persisted by the KB)."""
-    kb.assert_scene([ellipse()], "o1", 10.0)
+          trial: str = "t1", piece: Obj | None = None) -> None:
+    """Plan the canonical scene (or ``piece`` alone) and refine one violation (persisted by
+    the KB)."""
+    kb.assert_scene([ellipse() if piece is None else piece], "o1", 10.0)
     kb.refine(kb.plan("o1"), step, STUB if readings is None else readings, trial_id=trial)
 
 
@@ -52,7 +60,7 @@ def learned_kb(tmp_path: Path) -> Path:
     folder.mkdir()
     kb = KnowledgeBase(folder, fresh=True)
     learn(kb, 2, STUB, "t1")
-    learn(kb, 3, SQUEEZED, "t2")
+    learn(kb, 3, SQUEEZED, "t2", wedge())
     assert len(kb.preferences()) == 2
     return folder
 

@@ -170,12 +170,15 @@ def test_an_output_in_an_unwritable_folder_is_refused_up_front(
 def test_a_learned_file_that_does_not_load_fails_the_run_with_its_line(
         learned_kb: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = learned_kb / "learned.pl"
-    path.write_text(path.read_text().replace("learned_generation(opening_width, 1)",
-                                             "learned_generation(opening_width, one)"))
+    text = path.read_text().replace("learned_generation(opening_width, 1)",
+                                    "learned_generation(opening_width, one)")
+    path.write_text(text)
+    line = next(i for i, x in enumerate(text.splitlines(), 1)
+                if x.startswith("learned_generation(opening_width, one)"))
     before = learned_bytes(learned_kb)
     code, out, err = run_cli(["trials", "--kb", str(learned_kb), "--no-progress"], capsys)
     assert code == 2
-    assert "learned.pl:13: the validator rejected learned_generation(opening_width,one)" in err, err
+    assert f"learned.pl:{line}: the validator rejected learned_generation(opening_width,one)" in err, err
     assert "The file was kept as" in err and "Traceback" not in err
     assert_nothing_lost(before, learned_kb)
 

@@ -50,11 +50,11 @@ _LEARNER = """
 import json, sys, time
 from pathlib import Path
 from grasper.kb import KnowledgeBase
-from tests.faults.conftest import ellipse
+from tests.faults.conftest import ellipse, wedge
 
-kb_dir, name, step, readings, sync = sys.argv[1:]
+kb_dir, name, step, readings, sync, piece = sys.argv[1:]
 kb = KnowledgeBase(Path(kb_dir))
-kb.assert_scene([ellipse()], "o1", 10.0)
+kb.assert_scene([wedge() if piece == "wedge" else ellipse()], "o1", 10.0)
 plan = kb.plan("o1")
 Path(sync, "ready-" + name).touch()
 while not Path(sync, "go-" + name).exists():
@@ -109,9 +109,9 @@ def test_a_second_learning_run_is_refused_before_its_first_trial(tmp_path: Path)
 
 
 def _learner(kb_dir: Path, name: str, step: int, readings: dict[str, float],
-             sync: Path) -> subprocess.Popen[str]:
+             sync: Path, piece: str = "ellipse") -> subprocess.Popen[str]:
     return subprocess.Popen([sys.executable, "-c", textwrap.dedent(_LEARNER), str(kb_dir), name, str(step),
-                             json.dumps(readings), str(sync)],
+                             json.dumps(readings), str(sync), piece],
                             env=_ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
@@ -128,7 +128,7 @@ def test_two_learners_that_read_the_same_kb_never_overwrite_a_tuning(tmp_path: P
     kb_dir.mkdir()
     sync.mkdir()
     a = _learner(kb_dir, "a", 2, STUB, sync)
-    b = _learner(kb_dir, "b", 3, SQUEEZED, sync)
+    b = _learner(kb_dir, "b", 3, SQUEEZED, sync, "wedge")  # a squeeze-out that tunes the faces
     try:
         _wait_for(sync / "ready-a", [a, b])
         _wait_for(sync / "ready-b", [a, b])  # both planned from the same empty KB

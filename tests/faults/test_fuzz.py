@@ -24,7 +24,7 @@ from grasper.rtx.host.driver import RtxDriver
 from grasper.rtx.host.link import LinkConfig, RtxLink
 from grasper.rtx.protocol import Op, Param
 from grasper.sim import PieceRejectedError, piece_from_json, piece_from_png
-from tests.faults.conftest import SQUEEZED, STUB, assert_nothing_lost, learn
+from tests.faults.conftest import SQUEEZED, STUB, assert_nothing_lost, learn, wedge
 
 LEARNED_FILES = 150  # mutated learned files
 DRIVER_SESSIONS = 300  # driver sessions of random replies
@@ -53,7 +53,7 @@ def test_fuzzed_learned_files_load_or_are_clear_errors(tmp_path: Path) -> None:
     seed_dir.mkdir()
     kb = KnowledgeBase(seed_dir, fresh=True)
     learn(kb, 2, STUB, "t1")
-    learn(kb, 3, SQUEEZED, "t2")
+    learn(kb, 3, SQUEEZED, "t2", wedge())
     good = (seed_dir / "learned.pl").read_bytes()
     rng = random.Random(2013)
     loaded = refused = total = 0

@@ -24,22 +24,36 @@ from tests.faults.conftest import REPO, learn
 KILLS = 12
 
 _LEARNER = """
+import math
 import sys
 from pathlib import Path
 from grasper.kb import KnowledgeBase
-from tests.faults.conftest import ellipse
+from tests.faults.conftest import Obj, ellipse
+
+# A neighbour 35 mm from the grasp point: the first stubs there tune the opening (wider from
+# the minimum, narrower from the widest).  A narrow triangle: its two long faces, 30 to 54
+# deg apart (within the angle error bound of the 60 deg limit), are its only grasp pair, so
+# every squeeze-out there tunes the face angle, whatever was learned before.
+neighbour = Obj("o2", ((310.0, 35.0), (350.0, 35.0), (350.0, 55.0), (310.0, 55.0)))
+
+def triangle(apex_deg):
+    b = 40.0 * math.tan(math.radians(apex_deg / 2))
+    return Obj("o1", ((330.0 - b, -20.0), (330.0 + b, -20.0), (330.0, 20.0)))
 
 kb = KnowledgeBase(Path(sys.argv[1]))
 print("ready", flush=True)
 k = 0
 while True:
     k += 1
-    kb.assert_scene([ellipse()], "o1", 10.0)
-    plan = kb.plan("o1")
-    # alternate a stub (widen) and a squeeze-out (faces toward parallel), with varying readings
+    # alternate a stub (widen or narrow) and a squeeze-out (faces toward parallel), with
+    # varying readings
     if k % 2:
+        kb.assert_scene([ellipse(), neighbour], "o1", 10.0)
+        plan = kb.plan("o1")
         kb.refine(plan, 2, {"force(zed)": 40.0 + k % 20, "position(zed)": 6.0}, trial_id=f"k{k}")
     else:
+        kb.assert_scene([triangle(30 + (7 * k) % 25)], "o1", 10.0)
+        plan = kb.plan("o1")
         kb.refine(plan, 3, {"opening": 1.0 + (k % 7) / 10}, trial_id=f"k{k}")
     print("saved", (Path(sys.argv[1]) / "learned.pl").read_text().count("learned_tuning("), flush=True)
 """

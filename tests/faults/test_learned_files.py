@@ -27,9 +27,10 @@ from tests.faults.conftest import (
     ellipse,
     learn,
     learned_bytes,
+    wedge,
 )
 
-BODY = "[gripper_perp_width(A, G), "  # the start of the regenerated opening-width rule's body
+BODY = "[gripper_perp_width(A, K), "  # the start of the regenerated opening-width rule's body
 CONDS = "[gripper(A), target(B), "  # the start of the generalized plan's conditions
 
 
@@ -38,7 +39,7 @@ def learned_text(tmp_path_factory: pytest.TempPathFactory) -> str:
     folder = tmp_path_factory.mktemp("kb")
     kb = KnowledgeBase(folder, fresh=True)
     learn(kb, 2, STUB, "t1")
-    learn(kb, 3, SQUEEZED, "t2")
+    learn(kb, 3, SQUEEZED, "t2", wedge())
     return (folder / "learned.pl").read_text()
 
 
@@ -53,26 +54,26 @@ def _edit(text: str, old: str, new: str) -> str:
 
 # (case id, how to change the file, the start of the line the error names, why)
 INJECTIONS = [
-    ("system-shell-in-rule-body", lambda t, s: _edit(t, BODY, f"[system:shell('touch {s}'), gripper_perp_width(A, G), "),
+    ("system-shell-in-rule-body", lambda t, s: _edit(t, BODY, f"[system:shell('touch {s}'), gripper_perp_width(A, K), "),
      "learned_rule(opening_width", "module-qualified"),
-    ("user-shell-in-rule-body", lambda t, s: _edit(t, BODY, f"[user:shell('touch {s}'), gripper_perp_width(A, G), "),
+    ("user-shell-in-rule-body", lambda t, s: _edit(t, BODY, f"[user:shell('touch {s}'), gripper_perp_width(A, K), "),
      "learned_rule(opening_width", "module-qualified"),
     ("janus-py-call-in-rule-body",
-     lambda t, s: _edit(t, BODY, f"[janus:py_call(os:system('touch {s}')), gripper_perp_width(A, G), "),
+     lambda t, s: _edit(t, BODY, f"[janus:py_call(os:system('touch {s}')), gripper_perp_width(A, K), "),
      "learned_rule(opening_width", "module-qualified"),
     ("system-shell-as-plan-condition", lambda t, s: _edit(t, CONDS, f"[gripper(A), system:shell('touch {s}'), target(B), "),
      "learned_plan(", "module-qualified"),
-    ("shell-as-generator-of-all", lambda t, s: _edit(t, BODY, f"[all(system:shell('touch {s}'), object(_)), gripper_perp_width(A, G), "),
+    ("shell-as-generator-of-all", lambda t, s: _edit(t, BODY, f"[all(system:shell('touch {s}'), object(_)), gripper_perp_width(A, K), "),
      "learned_rule(opening_width", "generator of all/2"),
-    ("call-of-shell", lambda t, s: _edit(t, BODY, f"[call(shell('touch {s}')), gripper_perp_width(A, G), "),
+    ("call-of-shell", lambda t, s: _edit(t, BODY, f"[call(shell('touch {s}')), gripper_perp_width(A, K), "),
      "learned_rule(opening_width", "not a predicate of the theory"),
-    ("negated-shell", lambda t, s: _edit(t, BODY, f"[\\+ shell('touch {s}'), gripper_perp_width(A, G), "),
+    ("negated-shell", lambda t, s: _edit(t, BODY, f"[\\+ shell('touch {s}'), gripper_perp_width(A, K), "),
      "learned_rule(opening_width", "not a predicate of the theory"),
-    ("catch-of-shell", lambda t, s: _edit(t, BODY, f"[catch(shell('touch {s}'), _, true), gripper_perp_width(A, G), "),
+    ("catch-of-shell", lambda t, s: _edit(t, BODY, f"[catch(shell('touch {s}'), _, true), gripper_perp_width(A, K), "),
      "learned_rule(opening_width", "not a predicate of the theory"),
     ("assert-in-plan", lambda t, s: _edit(t, CONDS, "[gripper(A), assertz(grasper_domain:target(x)), target(B), "),
      "learned_plan(", "not a predicate of the theory"),
-    ("variable-goal", lambda t, s: _edit(t, BODY, "[Goal, gripper_perp_width(A, G), "),
+    ("variable-goal", lambda t, s: _edit(t, BODY, "[Goal, gripper_perp_width(A, K), "),
      "learned_rule(opening_width", "variable goal"),
     ("best-of-another-theory", lambda t, s: _edit(t, "best_of(grasper_domain,", "best_of(user,"),
      "learned_rule(grasp_faces", "module-qualified"),
@@ -81,7 +82,7 @@ INJECTIONS = [
     ("query", lambda t, s: t + f"?- shell('touch {s}').\n", "?- shell", "query"),
     ("clause-with-a-body", lambda t, s: t + f"learned_order(opening_width, []) :- shell('touch {s}').\n",
      "learned_order(opening_width, []) :-", "not a clause of a learned file"),
-    ("arithmetic-bomb-argument", lambda t, s: _edit(t, BODY, "[le(A, 2**(2**(2**100))), gripper_perp_width(A, G), "),
+    ("arithmetic-bomb-argument", lambda t, s: _edit(t, BODY, "[le(A, 2**(2**(2**100))), gripper_perp_width(A, K), "),
      "learned_rule(opening_width", "arguments of learned goals"),
 ]
 
@@ -104,12 +105,13 @@ INCONSISTENT = [
     ("tuning-record-missing", lambda t: "\n".join(x for x in t.splitlines() if not x.startswith("learned_tuning(tuning_1"))
      + "\n", "learned_preference(opening_width", "does not hold"),
     ("rule-without-preferences", lambda t: "\n".join(
-        x for x in t.splitlines() if not x.startswith(("learned_preference(opening_width", "learned_order(opening_width")))
+        x for x in t.splitlines() if not x.startswith(("learned_preference(opening_width", "learned_context(opening_width",
+                                                  "learned_order(opening_width")))
      + "\n", "learned_rule(opening_width", "without any preference"),
     ("increasing-at-l-high", lambda t: _edit(t, "opening_width_pref_1, increasing, l_low,",
                                              "opening_width_pref_1, increasing, l_high,"),
      "learned_preference(opening_width", "empty"),
-    ("face-angle-out-of-bounds", lambda t: _edit(t, "grasp_faces_pref_1, decreasing, 22.", "grasp_faces_pref_1, decreasing, 122."),
+    ("face-angle-out-of-bounds", lambda t: _edit(t, "grasp_faces_pref_1, decreasing, 34.", "grasp_faces_pref_1, decreasing, 134."),
      "learned_order(grasp_faces", "outside the bounds"),
     ("unknown-parameter", lambda t: _edit(t, "learned_generation(opening_width, 1)", "learned_generation(torque, 1)"),
      "learned_generation(torque", "not a parameter the theory declares"),
@@ -120,7 +122,7 @@ INCONSISTENT = [
     ("huge-integer", lambda t: _edit(t, "learned_generation(opening_width, 1)",
                                      "learned_generation(opening_width, 1" + "0" * 5000 + ")"),
      "learned_generation(opening_width", "rule generation"),
-    ("not-a-number-failure-point", lambda t: _edit(t, "grasp_faces_pref_1, decreasing, 22.", "grasp_faces_pref_1, decreasing, 1.5NaN+22."),
+    ("not-a-number-failure-point", lambda t: _edit(t, "grasp_faces_pref_1, decreasing, 34.", "grasp_faces_pref_1, decreasing, 1.5NaN+34."),
      "learned_preference(grasp_faces", "expressions are"),
     ("infinite-failure-point", lambda t: _edit(t, "opening_width_pref_1, increasing, l_low,",
                                                "opening_width_pref_1, increasing, 1.0Inf,"),

@@ -33,15 +33,16 @@ from grasper.rtx.host.trace import Sample, Trace
 PARAMETERS = [Parameter("toy_width", "continuous", "mm"), Parameter("toy_faces", "discrete", "")]
 X, Y, A = 330.0, 5.0, 30.0  # the grasp pose, table mm / deg
 OPEN_MM, FACES_MM, TOL_MM = 60.0, 27.3, 4.0
-JUSTIFICATION = "stable_grasp(o1,f1,f3,3.1)"
+JUSTIFICATION = "stable_grasp(g,o1,f1,f3,3.1,0)"
 EXPLANATION_TEXT = "\n".join([
     "grasp_object(g,o1)  [grasp_object]",
     "  gripper(g)",
-    "  grasp_configuration(g,o1,f1,f3,3.14159265,330.0,5.0,30.0,27.3,60.0)  [grasp_configuration]",
+    "  grasp_configuration(g,o1,f1,f3,3.14159265,330.0,5.0,30.0,1,1,0,0,330.0,5.0,330.0,5.0,27.3,60.0)"
+    "  [grasp_configuration]",
     "    chosen_toy_width(g,330.0,5.0,30.0,o1,60.0)  [parameter toy_width, rule r_1, value l_high]",
     "      max_gripper_opening(g,90.0)",
     "      lt(59.99999991,90.0)",
-    "    stable_grasp(o1,f1,f3,3.1)  [stable_grasp]",
+    "    stable_grasp(g,o1,f1,f3,3.1,0)  [stable_grasp]",
     "      face_angle(o1,f1,f3,3.14159265)",
 ])
 EXPLANATION_GRAPH = ProofGraph(
@@ -60,7 +61,7 @@ def plan() -> SimpleNamespace:
     ops = (Operator("move_to", {"x_mm": X, "y_mm": Y, "z_mm": 40.0, "angle_deg": A}, None),
            Operator("open_to", {"width_mm": OPEN_MM}, None),
            Operator("descend", {"z_mm": 1.0}, mon(2, ("force(zed)",), "force(zed) < 30", "position(zed) =< 1.0",
-                                                   "no_gripper_collision(g,330.0,5.0,30.0,60.0,o1)")),
+                                                   "no_gripper_collision(g,o1,330.0,5.0,30.0,1,1,0,0,60.0)")),
            Operator("close", {}, mon(3, ("opening",), f"|opening - {FACES_MM}| =< {TOL_MM}",
                                      "stalled(gripper)", JUSTIFICATION)),
            Operator("lift", {"z_mm": 60.0}, mon(4, ("opening_change",), "opening_change =< 2.0",
@@ -98,7 +99,7 @@ def execution(final_opening_mm: float, violated: bool) -> Execution:
 
 
 def refinement() -> Refinement:
-    return Refinement("tuning_1", "stable_grasp(o1,f1,f3,3.1)", "PS_up(le('Q1','Q2'))\n  q_up('Q9')\n",
+    return Refinement("tuning_1", JUSTIFICATION, "PS_up(le('Q1','Q2'))\n  q_up('Q9')\n",
                       TUNING_GRAPH, (("toy_width", "increase"),), ("toy_width toy_width_pref_1: <l_low, l_high, increasing>",),
                       (), Path("learned.pl"))
 
