@@ -116,4 +116,19 @@ test(a_room_bound_comes_from_the_declared_error_bounds) :-
     grasper_params:room_bound(grasper_domain, grasp_faces, BF),
     assertion(BF =:= 0).
 
+test(rules_of_a_parameter_with_a_number_bound_save_and_load, [setup(reset_)]) :-
+    % the shift's lower bound is the number 0: its rules' heads must keep
+    % fresh variables, or the learned file would not load back
+    clutter_scene_,
+    plan_(Id, _),
+    descend_stub_(Id, refinement(_, _, Posted)),
+    checked_(memberchk(posted(grasp_shift, increase, _), Posted)),
+    tmp_file(clutter_kb, Dir), make_directory(Dir),
+    grasper_store:learned_save(grasper_domain, Dir, File),
+    grasper_params:params_snapshot(grasper_domain, Before),
+    grasper_store:learned_load(grasper_domain, Dir),
+    grasper_params:params_snapshot(grasper_domain, After),
+    assertion(Before =@= After),
+    delete_file(File), delete_directory(Dir).
+
 :- end_tests(grasper_clutter).

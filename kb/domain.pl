@@ -226,7 +226,7 @@ rule(pad_face_contact, pad_face_contact(Ov, B, S, C),
        min(Ov, B, M), min(M, C1, C)
      ]).
 rule(grasp_operators,
-     grasp_operators(G, O, F1, F2, Ang, X0, Y0, A, Su, Sv, S, Off, X, Y, Sep, W),
+     grasp_operators(G, O, F1, F2, Ang, X0, Y0, A, Su, Sv, S, Off, X, Y, _Sep, W),
      [ safe_height_mm(Zs), grasp_tip_height_mm(Zg), lift_height_mm(Zl),
        hold_time_s(Th), monitor_force_limit(FL),
        close_opening_tolerance_mm(CT), hold_opening_change_limit_mm(HL),

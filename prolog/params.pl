@@ -180,7 +180,7 @@ rules_for_(continuous, T, P, Where, Head, Q, Rules) :-
     ).
 
 peak_rule_(T, P, Head, W, E, rule(Head, Body, E)) :-
-    compile_expr(T, P, Head, E, W, G1),
+    compile_value_(T, P, Head, E, W, G1),
     (   E == l_low -> G2 = []
     ;   compile_expr(T, P, Head, l_low, Lo, GL), append(GL, [le(Lo, W)], G2)
     ),
@@ -194,7 +194,7 @@ plateau_rules_(T, P, Head, W, Ea, Eb, Rules) :-
     ->  Rules = [Below, Within, Above],
         rule_copy_(Head, W, Hb, Wb),
         compile_expr(T, P, Hb, ctx(current), Cb, GCb),
-        compile_expr(T, P, Hb, Ea, Wb, GWb),
+        compile_value_(T, P, Hb, Ea, Wb, GWb),
         compile_expr(T, P, Hb, Eb, Hib, GHb),
         append([GCb, GWb, GHb, [le(Wb, Hib), lt(Cb, Wb)]], BB),
         Below = rule(Hb, BB, Ea),
@@ -206,7 +206,7 @@ plateau_rules_(T, P, Head, W, Ea, Eb, Rules) :-
         Within = rule(Hw, BW, ctx(current)),
         rule_copy_(Head, W, Ha, Wa),
         compile_expr(T, P, Ha, ctx(current), Ca, GCa),
-        compile_expr(T, P, Ha, Eb, Wa, GWa),
+        compile_value_(T, P, Ha, Eb, Wa, GWa),
         compile_expr(T, P, Ha, Ea, Loa, GLa),
         append([GCa, GWa, GLa, [le(Loa, Wa), lt(Wa, Ca)]], BA),
         Above = rule(Ha, BA, Eb)
@@ -214,6 +214,13 @@ plateau_rules_(T, P, Head, W, Ea, Eb, Rules) :-
     ).
 
 rule_copy_(Head, W, H, W1) :- copy_term(Head-W, H-W1).
+
+% compile_value_(T, P, Head, E, W, Goals): Goals compute the rule's value W
+% (a variable of Head) as E through a calculation, so a head keeps fresh
+% variables even when E is a number (a bound such as 0).
+compile_value_(T, P, Head, E, W, Goals) :-
+    compile_expr(T, P, Head, E, V, G0),
+    append(G0, [same(V, W)], Goals).
 
                  /*******************************
                  *          EXPRESSIONS         *
