@@ -10,6 +10,10 @@ limit and every ``argmin`` goes the same way and the fit keeps its vertices.
 
 A *ring* is the working points as complex numbers ``x + iy``, twice round, (2m,): the
 stretch from point ``a < m`` over ``l <= m`` points is then ``ring[a..a+l]``.
+
+:func:`fit` is the fitter's whole search (tolerance retries, ranking the walks, settling,
+dropping vertices) in one call, so a contour costs no Python round trips between the
+kernels; ``tests/perception/test_ngon_reference.py`` holds it to the recorded vertices.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from numba import njit, types
 from numba.core.extending import intrinsic
 
 __all__ = [
+    "ring",
     "working_points",
     "deviation",
     "reach",
@@ -28,6 +33,10 @@ __all__ = [
     "settle",
     "without_cheapest",
     "polygon_error",
+    "shortest_walks",
+    "best_of",
+    "fewer",
+    "fit",
 ]
 
 _TINY = 1e-18  # floor of a squared chord length (mm^2), as in the numpy form
@@ -84,6 +93,21 @@ def working_points(
                 best, at = d, k
         keep[at] = True
     return np.flatnonzero(keep)
+
+
+@njit(cache=True)
+def ring(pts: npt.NDArray[np.float64]) -> npt.NDArray[np.complex128]:
+    """``np.concatenate([z, z])`` with ``z = pts[:, 0] + 1j * pts[:, 1]``, the same bits
+    (signed zeros too): numpy multiplies ``(0 + 1j) * (y + 0j)`` to ``(0y - 0) + (0 + y)j``
+    and adds ``x + 0j`` to it."""
+    m = len(pts)
+    out = np.empty(2 * m, dtype=np.complex128)
+    for k in range(m):
+        x, y = pts[k, 0], pts[k, 1]
+        z = complex(x + (0.0 * y - 0.0), 0.0 + (0.0 * 0.0 + y))
+        out[k] = z
+        out[k + m] = z
+    return out
 
 
 @njit(cache=True)
@@ -266,15 +290,31 @@ def _seg_dist(px: float, py: float, ax: float, ay: float, bx: float, by: float) 
 
 @njit(cache=True)
 def _directed_error(contour: npt.NDArray[np.float64], idx: npt.NDArray[np.intp]) -> float:
-    """Largest distance from a contour point to the polygon's boundary (directed_error_mm)."""
+    """Largest distance from a contour point to the polygon's boundary (directed_error_mm).
+
+    The max over points of the min over edges, exactly, with two shortcuts that cannot
+    change it: a point's own edge (the one whose stretch holds it, when ``idx`` is in
+    contour order) is measured first, and a point is left as soon as some edge comes
+    within the largest distance found so far (its min cannot raise the max)."""
     n, worst = len(idx), 0.0
+    j = 0  # vertices at or before point i
     for i in range(len(contour)):
+        while j < n and idx[j] <= i:
+            j += 1
+        own = j - 1 if j > 0 else n - 1  # before idx[0]: the closing edge's stretch
         px, py = contour[i, 0], contour[i, 1]
-        near = np.inf
+        a, b = idx[own], idx[(own + 1) % n]
+        near = _seg_dist(px, py, contour[a, 0], contour[a, 1], contour[b, 0], contour[b, 1])
+        if near <= worst:
+            continue
         for k in range(n):
+            if k == own:
+                continue
             a, b = idx[k], idx[(k + 1) % n]
             d = _seg_dist(px, py, contour[a, 0], contour[a, 1], contour[b, 0], contour[b, 1])
             near = min(near, d)
+            if near <= worst:
+                break
         worst = max(worst, near)
     return worst
 
@@ -332,3 +372,104 @@ def polygon_error(contour: npt.NDArray[np.float64], idx: npt.NDArray[np.intp]) -
     """Symmetric Hausdorff error of the polygon on contour points ``idx`` (in contour
     order), mm: the larger of the contour-to-polygon and polygon-to-contour distances."""
     return max(_directed_error(contour, idx), _edge_error(contour, idx))
+
+
+# -- the fit's search, whole (ngon.fit_ngon): one compiled call a contour --------------------
+
+@njit(cache=True)
+def shortest_walks(reach_: npt.NDArray[np.intp]) -> npt.NDArray[np.intp]:
+    """The greedy walks with the fewest vertices (>= 3) over all start points, (W, n) in
+    start order; (0, 0) if no walk has 3 vertices."""
+    vertices, counts = walks(reach_)
+    fewest, rows = 0, 0
+    for s in range(len(counts)):
+        if counts[s] >= 3:
+            if fewest == 0 or counts[s] < fewest:
+                fewest, rows = counts[s], 0
+            if counts[s] == fewest:
+                rows += 1
+    out = np.empty((rows, fewest), dtype=np.intp)
+    r = 0
+    for s in range(len(counts)):
+        if fewest and counts[s] == fewest:
+            out[r] = vertices[s, :fewest]
+            r += 1
+    return out
+
+
+@njit(cache=True)
+def _before(err_a: float, a: npt.NDArray[np.intp], err_b: float, b: npt.NDArray[np.intp]) -> bool:
+    """Python's ``(err_a, list(a)) < (err_b, list(b))``."""
+    if err_a != err_b:
+        return err_a < err_b
+    for i in range(min(len(a), len(b))):
+        if a[i] != b[i]:
+            return a[i] < b[i]
+    return len(a) < len(b)
+
+
+@njit(cache=True)
+def best_of(
+    contour: npt.NDArray[np.float64], work: npt.NDArray[np.intp], ring: npt.NDArray[np.complex128],
+    walks_: npt.NDArray[np.intp], max_ranked: int, max_scored: int,
+) -> tuple[npt.NDArray[np.intp], float]:
+    """The walk, settled or not, with the smallest full-contour error (ties: the smaller
+    index list), as sorted contour indices, and that error.  Every ``W // max_ranked``-th
+    walk is ranked by its chord error on the working points; the best ``max_scored``
+    (stable order) are measured on the full contour."""
+    chosen = np.ascontiguousarray(walks_[:: max(1, len(walks_) // max_ranked)])
+    order = np.argsort(chord_error(ring, chosen), kind="mergesort")[:max_scored]
+    best, best_err, first = np.empty(0, dtype=np.intp), np.inf, True
+    for k in order:
+        for settled in range(2):
+            cand = settle(ring, chosen[k]) if settled else chosen[k].copy()
+            full = np.sort(work[cand])
+            err = polygon_error(contour, full)
+            if first or _before(err, full, best_err, best):
+                best, best_err, first = full, err, False
+    return best, best_err
+
+
+@njit(cache=True)
+def fewer(
+    contour: npt.NDArray[np.float64], work: npt.NDArray[np.intp], ring: npt.NDArray[np.complex128],
+    best: npt.NDArray[np.intp], err: float, limit_mm: float,
+) -> tuple[npt.NDArray[np.intp], float]:
+    """Drop the vertex bridging the least deviation and settle the rest, while the
+    full-contour error stays within the limit (greedy walks can spend a vertex more than
+    needed where the contour wiggles); sorted contour indices and their error."""
+    idx = np.searchsorted(work, best)  # positions of the (sorted) vertices among the working points
+    while len(idx) > 3:
+        trial = settle(ring, without_cheapest(ring, idx))
+        full = np.sort(work[trial])
+        trial_err = polygon_error(contour, full)
+        if trial_err > limit_mm:
+            break
+        idx, best, err = trial, full, trial_err
+    return best, err
+
+
+@njit(cache=True)
+def fit(
+    contour: npt.NDArray[np.float64], work: npt.NDArray[np.intp], ring: npt.NDArray[np.complex128],
+    limit_mm: float, retries: int, tighten: float, max_ranked: int, max_scored: int,
+) -> tuple[npt.NDArray[np.intp], float]:
+    """The smallest-n polygon of working points within ``limit_mm`` on the full contour
+    (``ngon.fit_ngon``'s search): sorted contour indices of its vertices and its error.
+
+    The chord tolerance starts at the limit and is tightened by ``tighten`` (at most
+    ``retries`` times) while the best walk strays further on the full contour, asking
+    one vertex more each time; if no tolerance works, every working point is a vertex."""
+    tol, at_least = limit_mm, 3
+    for _ in range(retries):
+        walks_ = shortest_walks(reach(ring, tol))
+        if len(walks_) == 0:
+            break
+        if walks_.shape[1] >= at_least:
+            best, err = best_of(contour, work, ring, walks_, max_ranked, max_scored)
+            if err <= limit_mm:  # on the full contour, not just the working points
+                return fewer(contour, work, ring, best, err, limit_mm)
+            at_least = walks_.shape[1] + 1  # the full contour strays further: one more
+        tol *= tighten
+    full = work.copy()  # every working point: the finest polygon there is
+    return full, polygon_error(contour, full)

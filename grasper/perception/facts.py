@@ -8,6 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from grasper.perception.geometry import signed_area
+
 __all__ = ["ObjectFacts", "RefusedObject", "PerceptionResult"]
 
 
@@ -42,8 +44,7 @@ class ObjectFacts:
     @property
     def area_mm2(self) -> float:
         """Area enclosed by the sensed contour, mm^2."""
-        x, y = self.contour_mm[:, 0], self.contour_mm[:, 1]
-        return abs(0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
+        return abs(signed_area(self.contour_mm))
 
 
 def _rank(name: str) -> float:

@@ -8,8 +8,12 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 import shapely
+from numba import njit
 
-__all__ = ["seg_dist", "arc", "stretch_deviation", "directed_error_mm", "edge_error_mm", "hausdorff_mm", "ccw"]
+__all__ = [
+    "seg_dist", "arc", "stretch_deviation", "directed_error_mm", "edge_error_mm", "hausdorff_mm", "ccw",
+    "signed_area", "shoelace_sums", "pairwise_sum",
+]
 
 _SEGMENT_MM = 0.25  # mm: sampling of polygon edges when measuring them against the contour
 
@@ -132,6 +136,86 @@ def ccw(points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     >>> ccw(np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]])).tolist()
     [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]
     """
-    x, y = points[:, 0], points[:, 1]
-    area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-    return points if area > 0.0 else points[::-1].copy()
+    return points if signed_area(points) > 0.0 else points[::-1].copy()
+
+
+def signed_area(points: npt.NDArray[np.float64]) -> float:
+    """Shoelace area of a closed boundary, positive if CCW, mm^2: the number
+    ``0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)`` gives, in one compiled call
+    for float64 points (:func:`shoelace_sums`).
+
+    >>> signed_area(np.array([[0.0, 0.0], [2.0, 0.0], [0.0, 1.0]]))
+    1.0
+    """
+    if points.dtype != np.float64:  # e.g. integer points: numpy's own arithmetic
+        x, y = points[:, 0], points[:, 1]
+        return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+    return 0.5 * shoelace_sums(points)[0]
+
+
+@njit(cache=True)
+def _block_sum(a: npt.NDArray[np.float64], lo: int, n: int) -> float:
+    """numpy's sum of ``a[lo:lo + n]`` for n <= 128: eight partial sums, then the rest."""
+    if n < 8:
+        res = 0.0
+        for i in range(lo, lo + n):
+            res += a[i]
+        return res
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    while i < n - n % 8:
+        r0, r1, r2, r3 = r0 + a[lo + i], r1 + a[lo + i + 1], r2 + a[lo + i + 2], r3 + a[lo + i + 3]
+        r4, r5, r6, r7 = r4 + a[lo + i + 4], r5 + a[lo + i + 5], r6 + a[lo + i + 6], r7 + a[lo + i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
+
+
+@njit(cache=True)
+def pairwise_sum(a: npt.NDArray[np.float64]) -> float:
+    """``np.sum(a)`` of a 1-D float64 array, bit for bit: numpy's pairwise summation
+    (blocks of up to 128 summed by :func:`_block_sum`; above that, the sum of the two
+    halves, the first a multiple of 8 long), walked with a stack (numba's on-disk cache
+    does not take recursive functions)."""
+    los, ns, stage = np.empty(64, np.intp), np.empty(64, np.intp), np.empty(64, np.intp)
+    partial = np.empty(64)
+    los[0], ns[0], stage[0], top, done = 0, len(a), 0, 0, 0
+    while top >= 0:
+        lo, n = los[top], ns[top]
+        if n <= 128:
+            partial[done] = _block_sum(a, lo, n)
+            done += 1
+            top -= 1
+            continue
+        half = n // 2
+        half -= half % 8
+        if stage[top] < 2:  # push the first half, then the second
+            first = stage[top] == 0
+            stage[top] += 1
+            top += 1
+            los[top], ns[top], stage[top] = (lo, half, 0) if first else (lo + half, n - half, 0)
+            continue
+        done -= 1  # both halves summed: combine them
+        partial[done - 1] = partial[done - 1] + partial[done]
+        top -= 1
+    return partial[0]
+
+
+@njit(cache=True)
+def shoelace_sums(points: npt.NDArray[np.float64]) -> tuple[float, float, float]:
+    """With ``xn, yn = np.roll(x, -1), np.roll(y, -1)`` and ``cross = x * yn - xn * y``:
+    ``np.sum(cross)``, ``np.sum((x + xn) * cross)`` and ``np.sum((y + yn) * cross)``,
+    the numbers numpy gives (twice the signed area, and six times it times the centroid)."""
+    m = len(points)
+    cross, wx, wy = np.empty(m), np.empty(m), np.empty(m)
+    for i in range(m):
+        j = i + 1 if i + 1 < m else 0
+        c = points[i, 0] * points[j, 1] - points[j, 0] * points[i, 1]
+        cross[i] = c
+        wx[i] = (points[i, 0] + points[j, 0]) * c
+        wy[i] = (points[i, 1] + points[j, 1]) * c
+    return pairwise_sum(cross), pairwise_sum(wx), pairwise_sum(wy)

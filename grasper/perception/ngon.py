@@ -24,7 +24,7 @@ n - 1 vertices is (:func:`best_ngon` gives the fitter's best k-gon for any k).
 The loops over chords, walks and vertices run in numba-compiled kernels
 (:mod:`.chords`) that compute numpy's numbers bit for bit, so the fit gives the vertices
 it gave as numpy code (``tests/perception/test_ngon_reference.py``), in about a tenth of
-the time.  The kernels compile once per checkout (numba's on-disk cache in
+the time; the search after the working points is one kernel call (``chords.fit``).  The kernels compile once per checkout (numba's on-disk cache in
 ``__pycache__``); a process then loads them in a fraction of a second.
 """
 
@@ -81,43 +81,7 @@ def _working_subset(contour: npt.NDArray[np.float64]) -> npt.NDArray[np.intp]:
 def _ring(pts: npt.NDArray[np.float64]) -> npt.NDArray[np.complex128]:
     """The points as complex numbers ``x + iy``, twice round, (2m,): a chord from any
     point ``a < m`` over ``l <= m`` points is then a plain slice ``a..a+l``."""
-    z = pts[:, 0] + 1j * pts[:, 1]
-    return np.concatenate([z, z])
-
-
-def _shortest_walks(reach: npt.NDArray[np.intp]) -> npt.NDArray[np.intp]:
-    """The greedy walks with the fewest vertices (>= 3) over all start points, (W, n)
-    in start order (W = 0 if no walk has 3 vertices)."""
-    vertices, counts = chords.walks(reach)
-    usable = np.flatnonzero(counts >= 3)
-    if len(usable) == 0:
-        return np.zeros((0, 0), dtype=np.intp)
-    fewest = int(counts[usable].min())
-    return vertices[usable[counts[usable] == fewest], :fewest]
-
-
-def _fewer(
-    contour: npt.NDArray[np.float64], work: npt.NDArray[np.intp], best: list[int], err: float,
-    limit_mm: float,
-) -> tuple[list[int], float]:
-    """Try to save vertices: drop the one bridging the least deviation and settle the
-    rest; keep going while the result stays within the limit.  Greedy walks can spend a
-    vertex more than needed where the contour wiggles."""
-    ring = _ring(contour[work])
-    idx = np.searchsorted(work, best)  # positions of the (sorted) vertices among the working points
-    while len(idx) > 3:
-        trial = chords.settle(ring, chords.without_cheapest(ring, idx))
-        full = sorted(int(i) for i in work[trial])
-        trial_err = _error(contour, full)
-        if trial_err > limit_mm:
-            break
-        idx, best, err = trial, full, trial_err
-    return best, err
-
-
-def _error(contour: npt.NDArray[np.float64], idx: list[int]) -> float:
-    """Symmetric Hausdorff error of the polygon on contour points ``idx``, mm."""
-    return float(chords.polygon_error(contour, np.asarray(idx, dtype=np.intp)))
+    return chords.ring(np.ascontiguousarray(pts, dtype=np.float64))
 
 
 def _checked(contour_mm: npt.ArrayLike) -> npt.NDArray[np.float64]:
@@ -125,25 +89,6 @@ def _checked(contour_mm: npt.ArrayLike) -> npt.NDArray[np.float64]:
     if contour.ndim != 2 or contour.shape[1] != 2 or len(contour) < 3:
         raise ValueError(f"contour_mm must be (M>=3, 2), got {contour.shape}")
     return contour
-
-
-def _best_of(
-    contour: npt.NDArray[np.float64], work: npt.NDArray[np.intp], walks: npt.NDArray[np.intp]
-) -> tuple[list[int], float]:
-    """The walk (as full-contour indices) with the smallest error, and that error.
-
-    Walks are ranked by their chord error on the working points; the best
-    ``_MAX_SCORED`` are measured on the full contour."""
-    walks = np.ascontiguousarray(walks[:: max(1, len(walks) // _MAX_RANKED)])
-    ring = _ring(contour[work])
-    order = np.argsort(chords.chord_error(ring, walks), kind="stable")[:_MAX_SCORED]
-    scored = []
-    for k in order:
-        for cand in (walks[int(k)], chords.settle(ring, walks[int(k)])):
-            full = sorted(int(i) for i in work[cand])
-            scored.append((_error(contour, full), full))
-    err, best = min(scored)
-    return best, err
 
 
 def best_ngon(contour_mm: npt.ArrayLike, n: int) -> npt.NDArray[np.float64]:
@@ -163,12 +108,13 @@ def best_ngon(contour_mm: npt.ArrayLike, n: int) -> npt.NDArray[np.float64]:
     lo, hi = 0.0, float(np.ptp(pts, axis=0).max())  # bisect the tolerance on n
     for _ in range(30):
         mid = 0.5 * (lo + hi)
-        walks = _shortest_walks(chords.reach(ring, mid))
+        walks = chords.shortest_walks(chords.reach(ring, mid))
         if len(walks) and walks.shape[1] <= n:
             hi = mid
         else:
             lo = mid
-    best, _ = _best_of(contour, work, _shortest_walks(chords.reach(ring, hi)))
+    walks = chords.shortest_walks(chords.reach(ring, hi))
+    best, _ = chords.best_of(contour, work, ring, walks, _MAX_RANKED, _MAX_SCORED)
     return ccw(contour[best])
 
 
@@ -192,18 +138,6 @@ def fit_ngon(contour_mm: npt.ArrayLike, limit_mm: float) -> NgonFit:
         raise ValueError(f"limit_mm must be positive, got {limit_mm!r}")
     contour = _checked(contour_mm)
     work = _working_subset(contour)
-    ring = _ring(contour[work])
-    tol, at_least = limit_mm, 3
-    for _ in range(_RETRIES):
-        walks = _shortest_walks(chords.reach(ring, tol))
-        if len(walks) == 0:
-            break
-        if walks.shape[1] >= at_least:
-            best, err = _best_of(contour, work, walks)
-            if err <= limit_mm:  # on the full contour, not just the working points
-                best, err = _fewer(contour, work, best, err, limit_mm)
-                return NgonFit(vertices_mm=ccw(contour[best]), n=len(best), hausdorff_mm=err)
-            at_least = walks.shape[1] + 1  # the full contour strays further: one more
-        tol *= _TIGHTEN
-    full = [int(i) for i in work]  # every working point: the finest polygon there is
-    return NgonFit(vertices_mm=ccw(contour[full]), n=len(full), hausdorff_mm=_error(contour, full))
+    best, err = chords.fit(contour, work, _ring(contour[work]), float(limit_mm), _RETRIES, _TIGHTEN,
+                           _MAX_RANKED, _MAX_SCORED)
+    return NgonFit(vertices_mm=ccw(contour[best]), n=len(best), hausdorff_mm=float(err))

@@ -32,12 +32,14 @@ import math
 import cv2
 import numpy as np
 import numpy.typing as npt
+from numba import njit
 
 from grasper.calibration import CameraCalibration
-from grasper.perception.contours import outer_contours, refine_edges
+from grasper.perception.contours import outer_contours, refine_all
 from grasper.perception.facts import ObjectFacts, PerceptionResult, RefusedObject
+from grasper.perception.geometry import ccw, shoelace_sums
 from grasper.perception.polygon import NgonRefusal, simple_ngon
-from grasper.perception.segment import piece_mask
+from grasper.perception.segment import mask_and_grey
 from grasper.perception.validate import checked_image
 from grasper.workcell import WORKSPACE_CENTER_MM
 
@@ -59,31 +61,43 @@ MAX_PIECE_EXTENT_MM = 90.0  # mm: largest piece 85 mm across, plus sensing margi
 MAX_PIECE_AREA_MM2 = math.pi / 4.0 * MAX_PIECE_EXTENT_MM**2  # mm^2: disc of that extent
 
 
-def _ccw(points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    x, y = points[:, 0], points[:, 1]
-    area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-    return points if area > 0.0 else points[::-1].copy()
-
-
 def _centroid(points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    x, y = points[:, 0], points[:, 1]
-    cross = x * np.roll(y, -1) - np.roll(x, -1) * y
-    area = 0.5 * float(cross.sum())
+    cross, wx, wy = shoelace_sums(points)  # numpy's sums, np.roll(x, -1) etc. as the next points
+    area = 0.5 * cross
     if abs(area) < 1e-12:
         return points.mean(axis=0)
-    cx = float(np.sum((x + np.roll(x, -1)) * cross)) / (6.0 * area)
-    cy = float(np.sum((y + np.roll(y, -1)) * cross)) / (6.0 * area)
-    return np.array([cx, cy])
+    return np.array([wx / (6.0 * area), wy / (6.0 * area)])
 
 
 def _extent_mm(points: npt.NDArray[np.float64]) -> float:
-    hull = cv2.convexHull(points.astype(np.float32)).reshape(-1, 2).astype(np.float64)
-    return float(np.linalg.norm(hull[:, None, :] - hull[None, :, :], axis=2).max())
+    return _diameter(cv2.convexHull(points.astype(np.float32)).reshape(-1, 2))
+
+
+@njit(cache=True)
+def _diameter(points: npt.NDArray[np.float32]) -> float:
+    """Largest distance between two of the points, in float64 (``np.linalg.norm`` of
+    every difference)."""
+    worst = 0.0
+    for i in range(len(points)):
+        for j in range(i + 1, len(points)):
+            dx = np.float64(points[i, 0]) - np.float64(points[j, 0])
+            dy = np.float64(points[i, 1]) - np.float64(points[j, 1])
+            worst = max(worst, np.sqrt(dx * dx + dy * dy))
+    return worst
 
 
 def _touches_border(contour_px: npt.NDArray[np.float64], cal: CameraCalibration) -> bool:
-    u, v = contour_px[:, 0], contour_px[:, 1]
-    return bool(u.min() <= 0 or v.min() <= 0 or u.max() >= cal.width_px - 1 or v.max() >= cal.height_px - 1)
+    return _outside(contour_px, 0.0, 0.0, float(cal.width_px - 1), float(cal.height_px - 1))
+
+
+@njit(cache=True)
+def _outside(points: npt.NDArray[np.float64], u0: float, v0: float, u1: float, v1: float) -> bool:
+    """Whether some point has u <= u0, v <= v0, u >= u1 or v >= v1."""
+    for k in range(len(points)):
+        u, v = points[k, 0], points[k, 1]
+        if u <= u0 or v <= v0 or u >= u1 or v >= v1:
+            return True
+    return False
 
 
 def perceive(
@@ -125,20 +139,22 @@ def perceive(
         if not (math.isfinite(value) and value > 0.0):
             raise ValueError(f"{name} must be finite and positive, got {value!r}")
     img = checked_image(image, calibration)
-    mask = piece_mask(img)
+    mask, grey = mask_and_grey(img)  # this thread's buffers: used before the next picture
     if mask is None:
         logger.debug("perceive: empty workspace")
         return PerceptionResult(objects=())
-    grey = img.astype(np.float32)
     mm2_per_px2 = calibration.mm_per_px() ** 2
-    found: list[tuple[float, ObjectFacts | RefusedObject, bool, bool]] = []
+    blobs: list[npt.NDArray[np.float64]] = []
     specks = 0
     for c_px in outer_contours(mask):
         if cv2.contourArea(c_px.astype(np.float32)) * mm2_per_px2 < min_piece_area_mm2:
             specks += 1
             continue
+        blobs.append(c_px)
+    found: list[tuple[float, ObjectFacts | RefusedObject, bool, bool]] = []
+    for c_px, sensed in zip(blobs, _sensed_mm(blobs, grey, calibration), strict=True):
         at_edge = _touches_border(c_px, calibration)
-        contour = _ccw(calibration.pixel_to_table(refine_edges(c_px, grey)))
+        contour = ccw(sensed)
         dist = float(np.hypot(*(_centroid(contour) - np.asarray(WORKSPACE_CENTER_MM))))
         fit = simple_ngon(contour, hausdorff_limit_mm)
         if isinstance(fit, NgonRefusal):
@@ -148,7 +164,7 @@ def perceive(
             logger.debug("perceive: n-gon at %.1f mm from the centre: %s", dist, fit.repair)
         facts = ObjectFacts(
             name="?",
-            vertices_mm=tuple((float(x), float(y)) for x, y in fit.vertices_mm),
+            vertices_mm=tuple(map(tuple, fit.vertices_mm.tolist())),  # python floats, as float(x)
             contour_mm=fit.contour_mm,
             hausdorff_mm=fit.hausdorff_mm,
             n=fit.n,
@@ -157,6 +173,17 @@ def perceive(
         found.append((dist, facts, merged, at_edge))
     found.sort(key=lambda item: item[0])
     return _named(found, specks)
+
+
+def _sensed_mm(blobs: list[npt.NDArray[np.float64]], grey: npt.NDArray[np.float32],
+               calibration: CameraCalibration) -> list[npt.NDArray[np.float64]]:
+    """Each blob's contour refined to the grey-level edge, in table-frame mm (all of them
+    in one pass over the image, and one pixel-to-table mapping)."""
+    if not blobs:
+        return []
+    refined = refine_all(blobs, grey)
+    table = calibration.pixel_to_table(np.concatenate(refined))
+    return np.split(table, np.cumsum([len(c) for c in refined])[:-1])
 
 
 def _named(found: list[tuple[float, ObjectFacts | RefusedObject, bool, bool]], specks: int) -> PerceptionResult:

@@ -35,9 +35,12 @@ produced it; n is then the smallest the *valid* candidates tried reach, not nece
 the smallest of all valid n-gons.  If none is valid the object is refused, saying what
 was wrong with the fitter's n-gon and with the last repair tried.
 
-Cost (2-core machine, complex pieces): about 0.07 ms a contour for the check on top of
-the fit; a repair, needed by none of 447 objects in 90 simulated high-clutter scenes of
-the complex set, costs a few fits more.
+Cost (2-core machine, complex pieces): a few microseconds a contour for the check on top
+of the fit: a compiled check (:func:`plainly_simple`) first, with thresholds twice
+``ngon_problem``'s, passes every n-gon that is valid by a wide margin (all the fitted
+ones of the piece sets); only the others go through shapely.  A repair, needed by none
+of 447 objects in 90 simulated high-clutter scenes of the complex set, costs a few fits
+more.
 """
 
 from __future__ import annotations
@@ -49,19 +52,23 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 import shapely
+from numba import njit
 from shapely.geometry import Polygon
 
 from grasper.perception import chords
-from grasper.perception.geometry import ccw
+from grasper.perception.geometry import ccw, signed_area
 from grasper.perception.ngon import NgonFit, fit_ngon
 
-__all__ = ["COLLINEAR_MM", "MIN_CLEARANCE_MM", "SimpleNgon", "NgonRefusal", "ngon_problem", "simple_ngon"]
+__all__ = [
+    "COLLINEAR_MM", "MIN_CLEARANCE_MM", "SimpleNgon", "NgonRefusal", "ngon_problem", "plainly_simple", "simple_ngon",
+]
 
 COLLINEAR_MM = 0.01  # mm: a vertex this close to the line through its neighbours is collinear
 MIN_CLEARANCE_MM = 0.01  # mm: smallest distance between two vertices, or a vertex and another edge
 _TIGHTER = (0.7, 0.5, 0.35)  # re-fit limits, as fractions of the limit
 _SIMPLIFY = (1.0, 0.7, 0.5, 0.35, 0.25)  # topology-preserving simplification tolerances, fractions
 _MAIN_PART = 0.98  # a repaired contour's largest part must hold this share of the area
+_MARGIN = 2.0  # plainly_simple's thresholds, as multiples of ngon_problem's
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,6 +128,13 @@ def ngon_problem(vertices_mm: npt.ArrayLike) -> str | None:
     v = np.asarray(vertices_mm, dtype=np.float64)
     if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
         return f"fewer than 3 vertices (shape {v.shape})"
+    if plainly_simple(v, _MARGIN * MIN_CLEARANCE_MM, _MARGIN * COLLINEAR_MM):
+        return None  # the common case, clear of every threshold: the checks below would pass
+    return _exact_problem(v)
+
+
+def _exact_problem(v: npt.NDArray[np.float64]) -> str | None:
+    """:func:`ngon_problem`'s checks in full (shapely/GEOS for validity and clearance)."""
     if not np.isfinite(v).all():
         return "non-finite coordinate"
     n = len(v)
@@ -154,17 +168,79 @@ def ngon_problem(vertices_mm: npt.ArrayLike) -> str | None:
     return None
 
 
+@njit(cache=True)
+def _seg_gap(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
+    abx, aby = bx - ax, by - ay
+    apx, apy = px - ax, py - ay
+    t = min(max((apx * abx + apy * aby) / max(abx * abx + aby * aby, 1e-300), 0.0), 1.0)
+    return math.hypot(apx - t * abx, apy - t * aby)
+
+
+@njit(cache=True)
+def _orient(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> tuple[float, float]:
+    """Twice the signed area of a, b, c, and a bound on its rounding error's scale."""
+    u, w = (bx - ax) * (cy - ay), (by - ay) * (cx - ax)
+    return u - w, abs(u) + abs(w)
+
+
+@njit(cache=True)
+def plainly_simple(v: npt.NDArray[np.float64], clearance_mm: float, collinear_mm: float) -> bool:
+    """True only if `v` is, by a wide margin, a valid simple CCW n-gon: finite; positive
+    area; every vertex more than `collinear_mm` from the line through its neighbours;
+    every vertex more than `clearance_mm` from the next one and from every edge it is not
+    on; no two edges crossing (each decided only where rounding cannot flip it).  With
+    thresholds above ``ngon_problem``'s, True means its checks would all pass (GEOS's
+    minimum clearance is the smallest vertex-to-edge distance, and a ring with none small
+    and no crossing is simple, hence valid).  False means only: check in full."""
+    n = len(v)
+    area2, scale = 0.0, 0.0
+    for i in range(n):
+        j = (i + 1) % n
+        if not (np.isfinite(v[i, 0]) and np.isfinite(v[i, 1])):
+            return False
+        u, w = v[i, 0] * v[j, 1], v[j, 0] * v[i, 1]
+        area2 += u - w
+        scale += abs(u) + abs(w)
+    if not area2 > 1e-9 * scale:
+        return False
+    for i in range(n):
+        p, q = (i - 1) % n, (i + 1) % n
+        bx, by = v[q, 0] - v[p, 0], v[q, 1] - v[p, 1]
+        sx, sy = v[i, 0] - v[p, 0], v[i, 1] - v[p, 1]
+        if not abs(bx * sy - by * sx) > collinear_mm * math.hypot(bx, by):
+            return False
+        if not math.hypot(v[q, 0] - v[i, 0], v[q, 1] - v[i, 1]) > clearance_mm:
+            return False
+        for k in range(n):
+            k1 = (k + 1) % n
+            if k == i or k1 == i:
+                continue
+            if not _seg_gap(v[i, 0], v[i, 1], v[k, 0], v[k, 1], v[k1, 0], v[k1, 1]) > clearance_mm:
+                return False
+    for a in range(n):
+        a1 = (a + 1) % n
+        for b in range(a + 2, n):
+            b1 = (b + 1) % n
+            if b1 == a:
+                continue  # the closing edge and the first share a vertex
+            o1, e1 = _orient(v[a, 0], v[a, 1], v[a1, 0], v[a1, 1], v[b, 0], v[b, 1])
+            o2, e2 = _orient(v[a, 0], v[a, 1], v[a1, 0], v[a1, 1], v[b1, 0], v[b1, 1])
+            o3, e3 = _orient(v[b, 0], v[b, 1], v[b1, 0], v[b1, 1], v[a, 0], v[a, 1])
+            o4, e4 = _orient(v[b, 0], v[b, 1], v[b1, 0], v[b1, 1], v[a1, 0], v[a1, 1])
+            if (abs(o1) <= 1e-9 * e1 or abs(o2) <= 1e-9 * e2 or abs(o3) <= 1e-9 * e3
+                    or abs(o4) <= 1e-9 * e4):
+                return False  # a sign rounding could flip: undecided
+            if (o1 > 0.0) != (o2 > 0.0) and (o3 > 0.0) != (o4 > 0.0):
+                return False  # the two edges cross
+    return True
+
+
 def _contour_problem(contour: npt.NDArray[np.float64]) -> str | None:
     if contour.ndim != 2 or contour.shape[1] != 2 or len(contour) < 3:
         return f"the contour needs 3 or more points, got shape {contour.shape}"
     if not np.isfinite(contour).all():
         return "the contour has a non-finite coordinate"
     return None
-
-
-def _signed_area(points: npt.NDArray[np.float64]) -> float:
-    x, y = points[:, 0], points[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
 def _usable_contour(contour: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], str] | str:
@@ -248,7 +324,7 @@ def simple_ngon(contour_mm: npt.ArrayLike, limit_mm: float) -> SimpleNgon | Ngon
     why = _contour_problem(contour)
     if why is not None:
         return NgonRefusal(why)
-    area = _signed_area(contour)
+    area = signed_area(contour)
     contour = contour if area >= 0.0 else contour[::-1].copy()
     fit = fit_ngon(contour, limit_mm) if area != 0.0 else None
     if fit is not None and ngon_problem(fit.vertices_mm) is None:  # the common case: as fitted
