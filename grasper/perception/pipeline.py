@@ -73,6 +73,24 @@ def _extent_mm(points: npt.NDArray[np.float64]) -> float:
     return _diameter(cv2.convexHull(points.astype(np.float32)).reshape(-1, 2))
 
 
+def _wider_than(points: npt.NDArray[np.float64], limit_mm: float) -> bool:
+    """``_extent_mm(points) > limit_mm``, the hull measured only if the bounding box does
+    not settle it: the extent (of the float32-rounded points, a few 1e-5 mm off at most)
+    is below the box's diagonal plus 1e-4 mm."""
+    if _box_diagonal(points) < limit_mm - 1e-3:
+        return False
+    return _extent_mm(points) > limit_mm
+
+
+@njit(cache=True)
+def _box_diagonal(points: npt.NDArray[np.float64]) -> float:
+    lo_x, lo_y, hi_x, hi_y = np.inf, np.inf, -np.inf, -np.inf
+    for k in range(len(points)):
+        lo_x, hi_x = min(lo_x, points[k, 0]), max(hi_x, points[k, 0])
+        lo_y, hi_y = min(lo_y, points[k, 1]), max(hi_y, points[k, 1])
+    return np.sqrt((hi_x - lo_x) ** 2 + (hi_y - lo_y) ** 2)
+
+
 @njit(cache=True)
 def _diameter(points: npt.NDArray[np.float32]) -> float:
     """Largest distance between two of the points, in float64 (``np.linalg.norm`` of
@@ -169,7 +187,7 @@ def perceive(
             hausdorff_mm=fit.hausdorff_mm,
             n=fit.n,
         )
-        merged = facts.area_mm2 > max_piece_area_mm2 or _extent_mm(contour) > max_piece_extent_mm
+        merged = facts.area_mm2 > max_piece_area_mm2 or _wider_than(contour, max_piece_extent_mm)
         found.append((dist, facts, merged, at_edge))
     found.sort(key=lambda item: item[0])
     return _named(found, specks)

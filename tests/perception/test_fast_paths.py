@@ -275,3 +275,14 @@ def test_the_border_test_equals_the_numpy_form() -> None:
             u, v = c[:, 0], c[:, 1]
             want = bool(u.min() <= 0 or v.min() <= 0 or u.max() >= cal.width_px - 1 or v.max() >= cal.height_px - 1)
             assert pipeline._touches_border(c, cal) == want
+
+
+def test_the_extent_test_is_the_hull_s_answer() -> None:
+    cal = CameraCalibration.nominal()
+    shapes = [cal.pixel_to_table(c) for image in PICTURES for c in _pixel_contours(image)]
+    shapes += _synthetic_contours(7) + REF["contours"][::5]
+    for c in shapes:
+        extent = _extent_numpy(c)
+        box = float(np.hypot(*np.ptp(c, axis=0)))
+        for limit in (extent, np.nextafter(extent, 0.0), extent + 1e-4, box - 1e-3, box + 1e-3, 50.0, 90.0):
+            assert pipeline._wider_than(c, float(limit)) == (extent > limit)
