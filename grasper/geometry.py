@@ -97,11 +97,18 @@ def _points(vertices: Vertices, what: str) -> list[tuple[float, float]]:
 
 def _polygon(vertices: Vertices, what: str = "the object") -> Polygon:
     """A valid polygon of the vertices, else GeometryError (GEOS gives wrong answers or
-    raises on invalid ones)."""
-    poly = Polygon(_points(vertices, what))
-    if not poly.is_valid:
-        raise GeometryError(f"{what} is not a simple polygon: {shapely.is_valid_reason(poly)}")
+    raises on invalid ones).  Validated polygons are kept by their vertices (shapely's are
+    immutable): a scene's neighbours are asked about on every call of a plan."""
+    poly, problem = _validated(tuple(_points(vertices, what)))
+    if problem:
+        raise GeometryError(f"{what} is not a simple polygon: {problem}")
     return poly
+
+
+@lru_cache(maxsize=256)
+def _validated(points: tuple[tuple[float, float], ...]) -> tuple[Polygon, str]:
+    poly = Polygon(points)
+    return poly, "" if poly.is_valid else str(shapely.is_valid_reason(poly))
 
 
 def _band_mm(band_mm: object) -> float:

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 from grasper import geometry, workcell
-from grasper.kb import Monitor, Operator
 from grasper.geometry import Vertices
+from grasper.kb import Monitor, Operator
 from grasper.perception import ObjectFacts
 
 __all__ = [
