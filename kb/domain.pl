@@ -204,11 +204,6 @@ rule(across_closing_axis, across_closing_axis(VX, VY, X, Y, C, S, V),
      [ dif(VX, X, DX), dif(VY, Y, DY), times(DY, C, PY), times(DX, S, PX),
        dif(PY, PX, V)
      ]).
-% The close is expected to stop where the flat pads meet the object: its
-% whole extent across the closing axis within their band (Near + Far), which
-% for parallel faces is their separation and otherwise is wider (the pads
-% bear on converging faces at their wider edge, or on another part of the
-% piece that reaches into the band first).
 % Stable: faces near enough parallel that they do not squeeze the piece out,
 % overlapping enough, and the pads, moved along the faces by the shift, still
 % bearing on them over enough of their width.
@@ -226,13 +221,10 @@ rule(pad_face_contact, pad_face_contact(Ov, B, S, C),
        min(Ov, B, M), min(M, C1, C)
      ]).
 rule(grasp_operators,
-     grasp_operators(G, O, F1, F2, Ang, X0, Y0, A, Su, Sv, S, Off, X, Y, _Sep, W),
+     grasp_operators(G, O, F1, F2, Ang, X0, Y0, A, Su, Sv, S, Off, X, Y, Sep, W),
      [ safe_height_mm(Zs), grasp_tip_height_mm(Zg), lift_height_mm(Zl),
        hold_time_s(Th), monitor_force_limit(FL),
        close_opening_tolerance_mm(CT), hold_opening_change_limit_mm(HL),
-       finger_parallel_width(G, B),
-       object_extents(O, X0, Y0, A, B, Su, Sv, S, Off, Near, Far),
-       sum(Near, Far, Span),
        operator(move_to, [x_mm=X, y_mm=Y, z_mm=Zs, angle_deg=A], none),
        operator(open_to, [width_mm=W], none),
        operator(descend, [z_mm=Zg],
@@ -240,7 +232,7 @@ rule(grasp_operators,
                         le(position(zed), Zg),
                         no_gripper_collision(G, O, X0, Y0, A, Su, Sv, S, Off, W))),
        operator(close, [],
-                monitor([opening], near(opening, Span, CT), stalled(gripper),
+                monitor([opening], near(opening, Sep, CT), stalled(gripper),
                         stable_grasp(G, O, F1, F2, Ang, S))),
        operator(lift, [z_mm=Zl],
                 monitor([opening_change], le(opening_change, HL),

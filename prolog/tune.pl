@@ -67,6 +67,12 @@ neighbour test, a metre of margin, neither supports nor blocks), and a stub
 beside a neighbour by whichever of the object and neighbour tests were
 tight.
 
+If the plausible tests exist but none of them leads to a parameter that can
+move (a slip on near-parallel faces: the overlap, a data approximation, is
+within its bound, the face angle is not), the proof falls back to the
+paper's rule over every test under the justification, recorded as
+`every_test(Goal)`.
+
 **Conflicts.**  When the plausible tests under the justification pull one
 parameter both ways (clearing the object wants a wider opening, clearing
 the neighbour a narrower one), rule 2.2 fails for it in both directions;
@@ -178,6 +184,14 @@ tune_(S, T, Proof, GenProof, Just0, Tuning) :-
             )
         ;   \+ ( member(s(_, _, _, RM), Ranked), plausible_(RM) )
         ->  Tuning = unexplained(Just, Ranking, Values)
+        ;   % tests within their bounds exist, but none leads to a parameter
+            % that can move: the paper's rule over every test under the
+            % justification (e.g. a slip on near-parallel faces: the face
+            % angle is tuned although its margin was beyond its bound)
+            forall(test_under_(S, JId, TId2), assertz(plausible_test_(S, TId2))),
+            ps_up_all_(S, T, JId, Proofs, Tuned), Proofs \== [],
+            Tuning = tuning(Just, [proof(every_test(Just), no_plausible_test_tunes,
+                                         Proofs)], Tuned, Values)
         )
     ).
 

@@ -140,7 +140,6 @@ class GuaranteedBaseline:
             f"guaranteed_{self._count}", target, best.cand, best.opening_mm,
             {"worst_case_clearance_mm": best.clearance_mm, "error_bound_mm": best.bound.total_mm,
              "friction_margin_deg": best.friction_margin_deg},
-            target_vertices=obj.vertices_mm,
         )
 
     def check(self, plan: BaselinePlan, step: int, readings: Mapping[str, float]) -> BaselineVerdict:

@@ -152,8 +152,7 @@ class MonteCarloBaseline:
         cand, w = chosen
         logger.debug("montecarlo %s: %s W=%.1f fraction=%.2f", target, cand.label, w, best[0])
         return make_plan(f"montecarlo_{self._count}", target, cand, w,
-                         {"robustness": best[0], "mean_clearance_mm": best[1], "samples": self._samples},
-                         target_vertices=obj.vertices_mm)
+                         {"robustness": best[0], "mean_clearance_mm": best[1], "samples": self._samples})
 
     def check(self, plan: BaselinePlan, step: int, readings: Mapping[str, float]) -> BaselineVerdict:
         """GRASPER's expectation of step ``step`` on ``readings``."""

@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 from grasper import geometry, workcell
-from grasper.geometry import Vertices
 from grasper.kb import Monitor, Operator
 from grasper.perception import ObjectFacts
 
@@ -228,23 +227,12 @@ def face_candidates(
     return out
 
 
-def close_expected_mm(target_vertices: Vertices, cand: FaceCandidate) -> float:
-    """Where the close is expected to stop, as GRASPER's theory expects it: the flat pads meet
-    the object's whole extent across the closing axis within their band (for parallel faces
-    their separation; wider where the faces converge or another part reaches into the band)."""
-    near, far = geometry.min_span(target_vertices, cand.x_mm, cand.y_mm, cand.grasp_angle_deg,
-                                  workcell.PAD_WIDTH_MM)
-    return near + far
-
-
 def make_plan(
-    plan_id: str, target: str, cand: FaceCandidate, opening_mm: float, scores: Mapping[str, Any],
-    target_vertices: Vertices | None = None,
+    plan_id: str, target: str, cand: FaceCandidate, opening_mm: float, scores: Mapping[str, Any]
 ) -> BaselinePlan:
-    """A :class:`BaselinePlan` for ``cand`` with ``opening_mm`` and the baseline's ``scores``;
-    the close expectation from ``target_vertices`` (:func:`close_expected_mm`), or the face
-    separation if they are not given."""
-    close = cand.separation_mm if target_vertices is None else close_expected_mm(target_vertices, cand)
+    """A :class:`BaselinePlan` for ``cand`` with ``opening_mm`` and the baseline's ``scores``; the
+    close is expected at the face separation, as GRASPER's theory expects it."""
+    close = cand.separation_mm
     params: dict[str, Any] = {
         "face_pair": cand.label,
         "face_angle_deg": cand.angle_deg,

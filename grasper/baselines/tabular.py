@@ -105,8 +105,7 @@ class TabularBaseline:
         est, cand, w, cell = ties[int(self._rng.integers(len(ties)))]
         self._count += 1
         logger.debug("tabular %s: %s W=%.1f cell %s (%.2f)", target, cand.label, w, cell, est)
-        return make_plan(f"tabular_{self._count}", target, cand, w, {"cell": cell, "cell_estimate": est},
-                         target_vertices=obj.vertices_mm)
+        return make_plan(f"tabular_{self._count}", target, cand, w, {"cell": cell, "cell_estimate": est})
 
     def check(self, plan: BaselinePlan, step: int, readings: Mapping[str, float]) -> BaselineVerdict:
         """GRASPER's expectation of step ``step`` on ``readings``."""
