@@ -31,6 +31,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from grasper.bench_explanation import explanation_figures, format_figures
 from grasper.compare import (
     BASELINES,
     LEARNING,
@@ -40,7 +41,6 @@ from grasper.compare import (
     run_compare,
     timing_summary,
 )
-from grasper.explain_bench import explanation_figures, format_figures
 from grasper.fleet_figures import format_fleet
 from grasper.records import write_results
 from grasper.sweep import format_scaling

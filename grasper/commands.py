@@ -143,7 +143,7 @@ def paired_lines(learning: list[dict[str, Any]], fixed: list[dict[str, Any]], *,
 
 def explain(args: argparse.Namespace) -> int:
     """`grasper explain`: plan one scene and print the proof, the parameters and why."""
-    from grasper.explain import explain_scene
+    from grasper.experiment import explain_scene
 
     try:
         print(explain_scene(seed=args.seed, trial=args.trial, kb_dir=args.kb, pieces=args.pieces,

@@ -45,6 +45,7 @@ from grasper.viz.trial_view import log_trial
 from grasper.workcell import GRIPPER_MAX_OPENING_MM
 
 __all__ = ["RunConfig", "RunResult", "run_trials", "open_rig", "one_trial", "guarded_trial", "make_planner", "METHODS",
+           "explain_scene",
            "check_outputs"]
 
 logger = logging.getLogger(__name__)
@@ -117,6 +118,19 @@ def open_rig(cfg: RigConfig, *, line: str = "in-process") -> Iterator[Rig]:
 
     with open_simulated_rig(cfg, line=line) as rig:
         yield rig
+
+
+def explain_scene(*, seed: int, trial: int, kb_dir: Path, pieces: str = "train", clutter: str = "none",
+                  piece_size_mm: float = 60.0) -> str:
+    """`grasper explain`: the explanation report (:func:`grasper.explain.explain_picture`) of
+    scene `trial` of workcell `seed`, taken with the simulated camera (nothing is executed)."""
+    from grasper.explain import explain_picture
+    from grasper.sim.rig import simulated_picture
+
+    shot = simulated_picture(seed=seed, trial=trial, pieces=pieces, clutter=clutter, piece_size_mm=piece_size_mm)
+    scene = (f"scene: workcell seed {seed}, trial {trial}, pieces {', '.join(shot.piece_names)} "
+             f"(target {shot.target_name}), clutter {clutter}")
+    return explain_picture(shot.image, shot.calibration, kb_dir, scene)
 
 
 def _ms(t0: float) -> float:

@@ -1,25 +1,28 @@
-"""`grasper explain`: perceive one seeded scene, plan it, and say what was chosen and why."""
+"""`grasper explain`'s report: perceive one picture, plan it, and say what was chosen and why.
+
+Planner side: it sees the scene only through the picture it is given (the runner,
+:func:`grasper.experiment.explain_scene`, takes it with the simulated camera).
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
+from grasper.calibration import CameraCalibration
 from grasper.errors import PlanningError
 from grasper.kb import KnowledgeBase
 from grasper.perception import perceive
 from grasper.rig import REST_OPENING_MM
-from grasper.sim.rig import simulated_picture
 
-__all__ = ["explain_scene"]
+__all__ = ["explain_picture"]
 
 
-def explain_scene(*, seed: int, trial: int, kb_dir: Path, pieces: str = "train", clutter: str = "none",
-                  piece_size_mm: float = 60.0) -> str:
-    """The explanation report of scene `trial` of workcell `seed` (nothing is executed)."""
-    shot = simulated_picture(seed=seed, trial=trial, pieces=pieces, clutter=clutter, piece_size_mm=piece_size_mm)
-    seen = perceive(shot.image, shot.calibration)
-    out = [f"scene: workcell seed {seed}, trial {trial}, pieces {', '.join(shot.piece_names)} "
-           f"(target {shot.target_name}), clutter {clutter}"]
+def explain_picture(image: np.ndarray, calibration: CameraCalibration, kb_dir: Path, scene: str) -> str:
+    """The explanation report of the picture (nothing is executed); `scene` is its first line."""
+    seen = perceive(image, calibration)
+    out = [scene]
     for o in seen.objects:
         out.append(f"  {o.name}: {o.n}-gon, approximation error {o.hausdorff_mm:.2f} mm, area {o.area_mm2:.0f} mm^2")
     if seen.outcome != "ok":

@@ -569,20 +569,14 @@ ranking_line_(Values, G-RM, Line) :-
 %   both ways equally (first: ...)".
 
 unexplained_summary(unexplained(Just, [G-relative_margin(M, B, R)|_], Values), Text) :-
-    plausible_(relative_margin(M, B, R)), !,
     functor(Just, JName, _),
     specific_goal_text_(G, Values, GT),
     maplist(num_text_, [M, B], [MT, BT]),
-    format(string(Text),
-           "the most suspect tests under ~w pull a parameter both ways equally (first: ~s margin ~s vs bound ~s)",
-           [JName, GT, MT, BT]).
-unexplained_summary(unexplained(Just, [G-relative_margin(M, B, _)|_], Values), Text) :-
-    functor(Just, JName, _),
-    specific_goal_text_(G, Values, GT),
-    maplist(num_text_, [M, B], [MT, BT]),
-    format(string(Text),
-           "no test under ~w is within its error bound (closest: ~s margin ~s vs bound ~s)",
-           [JName, GT, MT, BT]).
+    (   plausible_(relative_margin(M, B, R))
+    ->  Format = "the most suspect tests under ~w pull a parameter both ways equally (first: ~s margin ~s vs bound ~s)"
+    ;   Format = "no test under ~w is within its error bound (closest: ~s margin ~s vs bound ~s)"
+    ),
+    format(string(Text), Format, [JName, GT, MT, BT]).
 
 % The test with the specific values of its quantities, numbers to 4
 % significant digits: le(-36.6,0).

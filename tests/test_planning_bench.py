@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from grasper.bench_explanation import plateau_samples
 from grasper.calibration import CameraCalibration
-from grasper.explain_bench import plateau_samples
 from grasper.perception import perceive
 from grasper.perception.bench import bench_image
 from grasper.planning_bench import octopus_outline

@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from grasper.explain import explain_scene
+from grasper.experiment import explain_scene
 
 
 def test_explain_reports_the_plan_its_monitors_and_the_rules(tmp_path: Path) -> None:

@@ -28,7 +28,7 @@ side (its ``cli.make_backend`` builds the MuJoCo workcell of ``grasper.sim``), a
 
 Runner/sim side besides ``grasper.sim``: the trial loop and its rig (``experiment``,
 ``rig``), the commands, benches and their statistics (``cli``, ``commands``, ``bench``,
-``compare``, ``stats``, ``explain``), the recordings (``grasper.viz``) and the baselines (``grasper.baselines``,
+``compare``, ``stats``, ``bench_explanation``), the recordings (``grasper.viz``) and the baselines (``grasper.baselines``,
 which are *given* the simulator's noise model by design, so they are not planner side).
 """
 
@@ -55,6 +55,7 @@ PLANNER_MODULES = frozenset({
     "grasper.calibration",
     "grasper.errors",
     "grasper.executor",
+    "grasper.explain",          # `grasper explain`'s report of a picture (the runner takes it)
     "grasper.geometry",         # scene.pl, domain.pl: foreign predicates
     "grasper.kb",
     "grasper.kb_guard",         # kb_io.pl: checks a learned file before it is read
@@ -78,10 +79,9 @@ RUNNER_MODULES = {
     "grasper.commands",
     "grasper.compare",
     "grasper.experiment",
-    "grasper.explain",
     "grasper.fleet",            # `grasper fleet`: workcells and the KB's owner on Ray
     "grasper.fleet_figures",    # the fleet against one workcell alone, over several fleets
-    "grasper.explain_bench",    # GRASPER vs Monte-Carlo explanation time, planning drift
+    "grasper.bench_explanation",  # GRASPER vs Monte-Carlo explanation time, planning drift
     "grasper.paths",            # up-front checks of a run's output paths and KB folder
     "grasper.rtx.bench",
     "grasper.rtx.latency",      # starts `grasper emulator`, a client of it

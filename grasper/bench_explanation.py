@@ -13,7 +13,7 @@ workcell seed):
    each planner's time is the median over the scenes (several timed calls each).  Only
    the planning call is timed: GRASPER's includes asserting the scene in Prolog.
 
-Run: ``python -m grasper.explain_bench`` (it prints the figures as JSON).
+Run: ``python -m grasper.bench_explanation`` (it prints the figures as JSON).
 """
 
 from __future__ import annotations
