@@ -484,15 +484,24 @@ def plot_curves(doc: dict[str, Any], path: Path, window: int = 10) -> Path:
 
 
 def timing_summary(doc: dict[str, Any], row: str = LEARNING) -> dict[str, dict[str, float]]:
-    """Median and p95 of each per-trial timing (ms) of one row's trials, pooled over seeds."""
+    """Median and p95 of each per-trial timing (ms) of one row's trials, pooled over seeds;
+    ``refused_planning`` is the planning time of the trials whose scene was refused."""
+    def summary(xs: list[float]) -> dict[str, float]:
+        xs = sorted(xs)
+        return {"median": xs[len(xs) // 2], "p95": xs[min(len(xs) - 1, math.ceil(0.95 * len(xs)) - 1)],
+                "n": len(xs)}
+
     out: dict[str, dict[str, float]] = {}
     trials = [t for r in doc["runs"] if r["row"] == row for t in r["trials"]]
     for key in ("capture", "perception", "explanation", "planning", "execution", "tuning", "rest", "total",
                 "physics"):
-        xs = sorted(t["timings_ms"][key] for t in trials if key in t.get("timings_ms", {}))
+        xs = [t["timings_ms"][key] for t in trials if key in t.get("timings_ms", {})]
         if xs:
-            out[key] = {"median": xs[len(xs) // 2], "p95": xs[min(len(xs) - 1, math.ceil(0.95 * len(xs)) - 1)],
-                        "n": len(xs)}
+            out[key] = summary(xs)
+    refused = [t["timings_ms"]["planning"] for t in trials
+               if t.get("refused") is not None and "planning" in t.get("timings_ms", {})]
+    if refused:
+        out["refused_planning"] = summary(refused)
     return out
 
 

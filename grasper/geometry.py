@@ -71,6 +71,27 @@ def _in_grasp_frame(polygons: Sequence[Polygon], x: float, y: float, angle_deg: 
                              lambda c: _to_grasp_frame(c, x, y, angle_deg))
 
 
+_FRAMES: dict[tuple[object, ...], tuple[Sequence[Polygon], npt.NDArray[np.object_], npt.NDArray[np.object_]]] = {}
+_FRAMES_MAX = 128  # a plan asks about a few dozen grasp frames; a scene's share stays well inside
+
+
+def _framed(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float,
+            band_mm: float) -> tuple[npt.NDArray[np.object_], npt.NDArray[np.object_]]:
+    """``(moved, clipped)``: the polygons in the grasp frame and their parts in the pad band
+    (empty ones kept, so indices match).  Kept per polygons and frame: one plan asks
+    :func:`neighbour_side`, :func:`clear_shift` and :func:`grasp_site` about the same frame.
+    The polygons are :func:`_validated`'s, and each entry holds them, so their ids name them."""
+    key = (tuple(id(p) for p in polygons), x, y, angle_deg, band_mm)
+    hit = _FRAMES.get(key)
+    if hit is None:
+        moved = _in_grasp_frame(polygons, x, y, angle_deg)
+        hit = (polygons, moved, shapely.intersection(moved, _band(band_mm)))
+        if len(_FRAMES) >= _FRAMES_MAX:
+            _FRAMES.clear()
+        _FRAMES[key] = hit
+    return hit[1], hit[2]
+
+
 def _number(name: str, value: object) -> float:
     """`value` as a finite float, else GeometryError naming it."""
     try:
@@ -99,10 +120,24 @@ def _polygon(vertices: Vertices, what: str = "the object") -> Polygon:
     """A valid polygon of the vertices, else GeometryError (GEOS gives wrong answers or
     raises on invalid ones).  Validated polygons are kept by their vertices (shapely's are
     immutable): a scene's neighbours are asked about on every call of a plan."""
+    try:
+        key: tuple[object, ...] | None = tuple(map(tuple, vertices))
+    except TypeError:
+        key = None
+    known = _KNOWN.get(key) if key is not None else None
+    if known is not None:
+        return known
     poly, problem = _validated(tuple(_points(vertices, what)))
     if problem:
         raise GeometryError(f"{what} is not a simple polygon: {problem}")
+    if key is not None:
+        if len(_KNOWN) >= 256:
+            _KNOWN.clear()
+        _KNOWN[key] = poly
     return poly
+
+
+_KNOWN: dict[tuple[object, ...], Polygon] = {}  # vertices as given -> their checked polygon
 
 
 @lru_cache(maxsize=256)
@@ -194,10 +229,10 @@ def _clipped_parts(polygons: Sequence[Polygon], x: float, y: float, angle_deg: f
                    du: float = 0.0, dv: float = 0.0) -> npt.NDArray[np.object_]:
     """The polygons in the grasp frame of ``(x, y, angle_deg)`` moved by ``(-du, -dv)`` (the
     frame's origin moved to ``(du, dv)``), clipped to the pad band; empty parts dropped."""
-    moved = _in_grasp_frame(polygons, x, y, angle_deg)
+    moved, clipped = _framed(polygons, x, y, angle_deg, band_mm)
     if du or dv:
         moved = shapely.transform(moved, lambda c: c - np.array([du, dv]))
-    clipped = shapely.intersection(moved, _band(band_mm))
+        clipped = shapely.intersection(moved, _band(band_mm))
     return clipped[~shapely.is_empty(clipped)]
 
 
@@ -326,8 +361,7 @@ def clear_shift(
     if not polygons:
         return 0.0
     try:
-        moved = _in_grasp_frame(polygons, x, y, angle_deg)
-        clipped = shapely.intersection(moved, _band(band_mm))
+        moved, clipped = _framed(polygons, x, y, angle_deg, band_mm)
         inside = ~shapely.is_empty(clipped)
         if not inside.any():
             return 0.0
