@@ -13,6 +13,7 @@ from grasper.compare import (
     format_table,
     paired_rows,
     summarize_rows,
+    timing_summary,
 )
 from grasper.stats import wilson_interval
 
@@ -88,3 +89,14 @@ def test_compare_exits_non_zero_when_a_cell_failed(tmp_path, monkeypatch, capsys
     out = capsys.readouterr()
     assert code == 1
     assert "FAILED CELL" in out.out and "not in the rows" in out.err
+
+
+def test_timing_summary_reports_refused_scenes_apart() -> None:
+    run = _run(1, LEARNING, "1111")
+    for k, t in enumerate(run["trials"]):
+        t["timings_ms"] = {"perception": 2.0, "explanation": 3.0 + k, "planning": 5.0 + k}
+    run["trials"][3]["refused"] = "No grasp exists for o1 in the current scene"
+    table = timing_summary({"runs": [run]}, LEARNING)
+    assert table["planning"] == {"median": 7.0, "p95": 8.0, "n": 4}
+    assert table["refused_planning"] == {"median": 8.0, "p95": 8.0, "n": 1}
+    assert "refused_planning" not in timing_summary({"runs": [_run(1, LEARNING, "11")]}, LEARNING)
