@@ -131,4 +131,77 @@ test(rules_of_a_parameter_with_a_number_bound_save_and_load, [setup(reset_)]) :-
     assertion(Before =@= After),
     delete_file(File), delete_directory(Dir).
 
+
+% The plate beside a long neighbour 8 mm (a pad's thickness) beyond its +y
+% face.  Closing along y (faces f1, f3) the opening at the object's width
+% puts the near pad flush with both: the object and the neighbour tests
+% are equally suspect and pull the opening both ways, and neither the shift
+% (the neighbour spans the band however far the pads move along the faces)
+% nor the offset (the plate is symmetric) has room.  Closing along x (f2,
+% f4) nothing is in the band.
+flush_scene_ :-
+    grasper_scene:scene_assert(
+        [ object(o1, [[310, -15], [350, -15], [350, 15], [310, 15]]),
+          object(o2, [[250, 23], [410, 23], [410, 53], [250, 53]]) ],
+        o1, gripper(g, 10, 90, 20, 8)).
+
+% The same, with neighbours flush beyond the x faces too: no roomy pair.
+boxed_scene_ :-
+    grasper_scene:scene_assert(
+        [ object(o1, [[310, -15], [350, -15], [350, 15], [310, 15]]),
+          object(o2, [[250, 23], [410, 23], [410, 53], [250, 53]]),
+          object(o3, [[272, -10], [302, -10], [302, 10], [272, 10]]),
+          object(o4, [[358, -10], [388, -10], [388, 10], [358, 10]]) ],
+        o1, gripper(g, 10, 90, 20, 8)).
+
+faces_(PVs, F1-F2) :- memberchk(grasp_faces-chosen_grasp_faces(_, _, F1, F2, _), PVs).
+
+test(equally_suspect_pulls_ask_the_face_choice_for_room, [setup(reset_)]) :-
+    flush_scene_,
+    plan_(Id, PVs0),
+    faces_(PVs0, Pair0), assertion(Pair0 == f1-f3),
+    descend_stub_(Id, refinement(_, Tuning, Posted)),
+    checked_(Tuning = tuning(_, Proofs, Tuned, _)),
+    assertion(Tuned == [grasp_faces-room(opening_width)]),
+    checked_(once(( member(P0, Proofs), sub_proof_(P0, C),
+                    C = proof(conflict(opening_width, raised_by(Up), lowered_by(Down)), _, Res) ))),
+    assertion(( Up \== [], Down \== [] )),
+    assertion(Res = [proof(more_room(opening_width, chosen_by(grasp_faces)), _, _)]),
+    checked_(memberchk(posted(grasp_faces, increase, PId), Posted)),
+    grasper_params:room_preference(grasper_domain, grasp_faces, PId, opening_width, R),
+    assertion(abs(R) < 0.01),                       % flush: no room at f1-f3
+    grasper_repl:tuning_text(Tuning, Text),
+    assertion(sub_string(Text, _, _, _, "more_room(opening_width")),
+    % replanned: the roomier pair first
+    plan_(_, PVs1), faces_(PVs1, Pair1),
+    assertion(Pair1 == f2-f4),
+    % a preference, not a rule: with no roomier pair the tight one is still planned
+    reset_plans_only_,
+    boxed_scene_,
+    plan_(_, PVs2), faces_(PVs2, Pair2),
+    assertion(Pair2 == f1-f3).
+
+test(a_room_preference_saves_loads_and_reads, [setup(reset_)]) :-
+    flush_scene_,
+    plan_(Id, _),
+    descend_stub_(Id, refinement(_, _, Posted)),
+    checked_(memberchk(posted(grasp_faces, increase, _), Posted)),
+    tmp_file(clutter_kb, Dir), make_directory(Dir),
+    grasper_store:learned_save(grasper_domain, Dir, File),
+    read_file_to_string(File, Saved, []),
+    assertion(sub_string(Saved, _, _, _, "more room for it through the choice of grasp_faces")),
+    grasper_params:params_snapshot(grasper_domain, Before),
+    grasper_store:learned_load(grasper_domain, Dir),
+    grasper_params:params_snapshot(grasper_domain, After),
+    assertion(Before =@= After),
+    grasper_repl:preferences_text(grasper_domain, grasp_faces, PT),
+    assertion(sub_string(PT, _, _, _, "prefer candidates where the room of opening_width > 0")),
+    % a room preference of a continuous parameter is no learned clause
+    catch(grasper_learned_check:learned_clause_check(grasper_domain,
+              learned_preference(opening_width, p1, increasing, room(opening_width, 1.0),
+                                 origin(trial(t1), expectation("x", []), tuning(tuning_1)))),
+          error(domain_error(K, _), _), true),
+    assertion(K == room_preference),
+    delete_file(File), delete_directory(Dir).
+
 :- end_tests(grasper_clutter).

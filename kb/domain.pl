@@ -8,6 +8,7 @@
             context_quantity/5,         % ?Name, ?Goal, ?QName, ?Value, ?Body
             parameter_candidates/3,     % ?Name, ?Goal, ?Candidate
             parameter_field/4,          % ?Name, ?Goal, ?Key, ?Value
+            choice_setting/5,           % ?Discrete, ?Goal, ?Param, ?Context, ?Body
             % Declarations of the foreign (geometry) predicates
             data_approximate/2,         % +Goal, -Quantity
             data_approximation_bound/3, % +Goal, +Quantity, -Bound

@@ -115,3 +115,22 @@ context_quantity(opening_width, chosen_opening_width(G, _, _, _, _, _, _, _, _, 
 
 parameter_candidates(grasp_faces, chosen_grasp_faces(G, O, F1, F2, Ang),
                      grasp_face_candidate(G, O, F1, F2, Ang)).
+
+%!  choice_setting(?Discrete, ?Goal, ?Param, ?Context, ?Body) is nondet.
+%
+%   Choosing a candidate of discrete parameter Discrete (its rule
+%   consequent Goal, the choice bound) sets up continuous parameter
+%   Param's context: Context is Param's rule consequent with its inputs
+%   computed by the theory goals Body, the parameters in between at their
+%   initial values.  So Param's room L_high - L_low at a candidate is known
+%   before the candidate is chosen: the tuner may ask for candidates with
+%   more room when the tests under a failure pull Param both ways and none
+%   of them is more suspect than the other (grasper_tune).  The face pair
+%   sets up the opening: where the pads go and which neighbours lie in
+%   their band, the shift and the offset at 0.
+
+choice_setting(grasp_faces, chosen_grasp_faces(G, O, F1, F2, _), opening_width,
+               chosen_opening_width(G, O, X0, Y0, A, Su, Sv, 0, 0, _),
+               [ grasp_point(O, F1, F2, X0, Y0), grasp_angle(O, F1, F2, A),
+                 finger_parallel_width(G, B),
+                 neighbour_side(O, X0, Y0, A, B, Su, Sv) ]).

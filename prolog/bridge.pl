@@ -263,14 +263,25 @@ kb_refine(Id, Step, Readings, Trial, py{tuning_id: TId, target: Target,
     tuning_graph(Tuning, Ids, Ls, Es0), maplist(edge_, Es0, Es),
     (   Tuning = tuning(Tg, _, _, _) -> goal_label(Tg, Target) ; Target = "" ),
     findall([P, D, C], ( member(posted(P, D, PId), Posted),
-                         grasper_params:preference_where(T, P, PId, W),
-                         grasper_params:where_text(W, C0),
-                         split_string(C0, "", " ", [C]) ), Tuned),
+                         pref_context_(T, P, PId, C) ), Tuned),
     findall(S, ( member(posted(P, _, PId), Posted),
                  pref_text_(T, P, PId, S) ), Prefs),
     kb_dir_(Dir),
     learned_save(T, Dir, File0), atom_string(File0, File).
 
+% Where a posted preference holds, for people ("" for everywhere); a room
+% preference holds at the candidates it prefers.
+pref_context_(T, P, PId, C) :-
+    (   grasper_params:room_preference(T, P, PId, Of, R)
+    ->  format(string(C), "where the room of ~w > ~4g", [Of, R])
+    ;   grasper_params:preference_where(T, P, PId, W),
+        grasper_params:where_text(W, C0),
+        split_string(C0, "", " ", [C])
+    ).
+
+pref_text_(T, P, PId, S) :-
+    grasper_params:room_preference(T, P, PId, Of, R), !,
+    format(string(S), "~w ~w: prefer candidates where the room of ~w > ~4g", [P, PId, Of, R]).
 pref_text_(T, P, PId, S) :-
     preference_intervals(T, P, Ints),
     member(preference(PId, Lo, Hi, R, _), Ints), !,
@@ -289,6 +300,15 @@ kb_preferences(Ps) :-
     theory_(T),
     findall(D, pref_dict_(T, D), Ps).
 
+pref_dict_(T, py{parameter: P, id: Id, low: L, high: "", relation: increasing,
+                 failure_point: L, trial: Tr, expectation: E, tuning_id: Tu,
+                 context: C}) :-
+    T:parameter(P, _, _, _),
+    grasper_params:room_preference(T, P, Id, _, _),
+    grasper_params:preference(T, P, Id, _, F, origin(trial(Tr0), expectation(E, _), tuning(Tu))),
+    expr_text_(F, L),
+    pref_context_(T, P, Id, C),
+    term_string_(Tr0, Tr).
 pref_dict_(T, py{parameter: P, id: Id, low: L, high: H, relation: R,
                  failure_point: FP, trial: Tr, expectation: E, tuning_id: Tu,
                  context: C}) :-

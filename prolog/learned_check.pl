@@ -27,7 +27,12 @@ it holds is checked before it is used: learned_goal_check/3 accepts only
   - the one mechanism goal regenerated rules use,
     `grasper_params:best_of(Theory, Param, Q, Candidate, Pieces)`, for a
     discrete parameter of the same theory, its candidate goal and a list of
-    numeric `X-Quality` pieces.
+    numeric `X-Quality` pieces; or best_of/6 with a room preference
+    `room(Of, Threshold, Goals, Room)`: Of a continuous parameter, a number
+    Threshold, Goals goals as here and Room a variable.
+
+A room preference (`learned_preference(P, Id, increasing, room(Of, R), O)`)
+is accepted for a discrete P and a continuous Of, R a number.
 
 Any other module-qualified goal, a variable goal or an unknown predicate is
 refused.  Arguments are data: variables, atoms, finite numbers of at most
@@ -89,7 +94,15 @@ clause_check_(learned_preference(P, Id, R, F, O), T) :- !,
     (   memberchk(R, [increasing, decreasing]) -> true
     ;   reject_(relation, R, "a preference is increasing or decreasing")
     ),
-    expression_(T, P, F),
+    (   nonvar(F), F = room(Of, Room)
+    ->  (   R == increasing, T:parameter(P, discrete, _, _), atom(Of),
+            T:parameter(Of, continuous, _, _), learned_number_(Room)
+        ->  true
+        ;   reject_(room_preference, F,
+                    "a room preference is increasing, of a discrete parameter, at room(Param, Number) of a continuous one")
+        )
+    ;   expression_(T, P, F)
+    ),
     origin_(O).
 clause_check_(learned_context(P, Id, W), T) :- !,
     parameter_(T, P), id_(Id),
@@ -263,7 +276,7 @@ goal_problem_(all(Gen, G), T, Where, Why) :- !,
 goal_problem_(M:G, T, _, Why) :- !,
     (   best_of_ok_(M:G, T)
     ->  fail
-    ;   Why = "a module-qualified goal other than grasper_params:best_of/5 of a discrete parameter of this theory"
+    ;   Why = "a module-qualified goal other than grasper_params:best_of/5 or /6 of a discrete parameter of this theory"
     ).
 goal_problem_(G, T, _, Why) :-
     (   functor(G, operator, 3), operational_(T, G)
@@ -311,6 +324,14 @@ operator_ok_(T, G) :-
             O = G,
             maplist(plain_, Vs) ).
 
+best_of_ok_(grasper_params:best_of(T1, P, Q, Cand, Pieces, Room), T) :- !,
+    best_of_ok_(grasper_params:best_of(T1, P, Q, Cand, Pieces), T),
+    (   nonvar(Room), Room = room(Of, Thr, Goals, R), var(R),
+        atom(Of), T:parameter(Of, continuous, _, _), learned_number_(Thr),
+        is_list(Goals), \+ ( member(G, Goals), goal_problem_(G, T, rule, _) )
+    ->  true
+    ;   fail
+    ).
 best_of_ok_(grasper_params:best_of(T1, P, _Q, Cand, Pieces), T) :-
     T1 == T,
     atom(P), T:parameter(P, discrete, _, _),
@@ -447,7 +468,8 @@ empty_by_construction_(decreasing, l_low).
 numeric_problem_(T, P, Ids, Lined, Message) :-
     once(T:parameter_bounds(P, _, Lo, Hi)), number(Lo), number(Hi),
     findall(Id-R-F, ( member(Id, Ids),
-                      memberchk(_-learned_preference(P, Id, R, F, _), Lined) ),
+                      memberchk(_-learned_preference(P, Id, R, F, _), Lined),
+                      F \= room(_, _) ),
             Points),
     forall(member(_-_-F, Points), number(F)),
     (   member(Id-_-F, Points), \+ ( F >= Lo, F =< Hi )

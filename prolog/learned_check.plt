@@ -127,6 +127,22 @@ test("best_of with a candidate that is not the parameter's is refused") :-
                                             object(_), [0-0])], C),
     refused_(C, learned_goal, _).
 
+test("best_of with a room preference over theory goals is accepted") :-
+    rule_with_body_([grasper_params:best_of(grasper_domain, grasp_faces, _,
+                                            grasp_face_candidate(_, _, _, _, _), [0-0],
+                                            room(opening_width, 3.5, [object(_), dif(1, 2, R)], R))], C),
+    grasper_learned_check:learned_clause_check(grasper_domain, C).
+
+test("best_of with a room preference hiding a foreign goal is refused") :-
+    forall(member(Room, [room(opening_width, 3.5, [shell(x)], _),
+                         room(grasp_faces, 3.5, [], _),
+                         room(opening_width, inf, [], _),
+                         room(opening_width, 3.5, [], 1.0)]),
+           ( rule_with_body_([grasper_params:best_of(grasper_domain, grasp_faces, _,
+                                                     grasp_face_candidate(_, _, _, _, _),
+                                                     [0-0], Room)], C),
+             assertion(refused_(C, learned_goal, _)) )).
+
 test("an arithmetic expression as an argument of a test is refused",
      [ true(sub_string(Why, _, _, _, "arguments")) ]) :-
     rule_with_body_([lt(_, 2**(2**(2**100)))], C),

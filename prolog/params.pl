@@ -17,6 +17,9 @@
             eval_expr/5,                % +Theory, +Param, +Context, +Expr, -Value
             compile_expr/6,             % +Theory, +Param, +Head, +Expr, -Value, -Goals
             best_of/5,                  % +Theory, +Param, ?Quantity, +Candidate, +Pieces
+            best_of/6,                  % +Theory, +Param, ?Quantity, +Candidate, +Pieces, +Room
+            room_preference/5,          % ?Theory, ?Param, ?Id, ?Of, ?Room
+            choice_room/5,              % +Theory, +Discrete, +Context, +Param, -Room
             % State
             params_reset/1,             % +Theory
             params_snapshot/2,          % +Theory, -Clauses
@@ -110,6 +113,17 @@ minimum-opening rule), plus the offset `+ D` only if the chosen value
 differs from that expression in the failure context by more than 1e-6 mm.
 For a discrete parameter it is the chosen candidate's quantity (a number:
 the dimension, e.g. degrees between faces, does not depend on context).
+
+*Room preferences* (discrete parameters only).  Where the theory declares
+that choosing a candidate of discrete D sets up continuous P's context
+(`choice_setting/5`), a preference `increasing` at `room(P, R)` says:
+prefer the candidates at which P has more room than R (L_high - L_low of
+P there, the parameters in between at their initial values).  Its rule
+tries D's candidates best first among those with room above the largest
+such R, then the others in the same order (best_of/6), so a roomier
+candidate is preferred but a tight one is still tried when no other
+works.  Room preferences are kept in the parameter's order but are not
+part of its quality function along the quantity.
 */
 
                  /*******************************
@@ -170,7 +184,14 @@ rules_for_(discrete, T, P, Where, Head, Q, [rule(Head, [Best], quantity)]) :-
     T:parameter_candidates(P, Head, Cand),
     where_breakpoints_(T, P, Where, Breaks),
     eval_breaks_(T, P, Head, Breaks, Pieces),
-    Best = grasper_params:best_of(T, P, Q, Cand, Pieces).
+    (   aggregate_all(max(R), room_preference(T, P, _, _, R), Thr),
+        room_preference(T, P, _, Of, Thr)
+    ->  room_goals_(T, P, Head, Of, Room, Goals),
+        Best = grasper_params:best_of(T, P, Q, Cand, Pieces,
+                                      room(Of, Thr, Goals, Room))
+    ;   Best = grasper_params:best_of(T, P, Q, Cand, Pieces)
+    ).
+
 rules_for_(continuous, T, P, Where, Head, Q, Rules) :-
     where_breakpoints_(T, P, Where, Breaks),
     max_region_(Breaks, Ea, Eb),
@@ -178,6 +199,13 @@ rules_for_(continuous, T, P, Where, Head, Q, Rules) :-
     ->  Rules = [Rule], peak_rule_(T, P, Head, Q, Ea, Rule)
     ;   plateau_rules_(T, P, Head, Q, Ea, Eb, Rules)
     ).
+
+% room_goals_(T, D, Head, P, Room, Goals): Goals compute P's room at the
+% candidate of D in Head (choice_setting/5 and P's bounds).
+room_goals_(T, D, Head, P, Room, Goals) :-
+    T:choice_setting(D, Head, P, Ctx, Setting), !,
+    compile_expr(T, P, Ctx, l_high - l_low, Room, RoomGoals),
+    append(Setting, RoomGoals, Goals).
 
 peak_rule_(T, P, Head, W, E, rule(Head, Body, E)) :-
     compile_value_(T, P, Head, E, W, G1),
@@ -312,6 +340,25 @@ post_preference(T, P, R, F, Ctx, Origin, Id) :-
 %   (`none`: everywhere; else a term of failure_where/4).  It is known
 %   already if one with the same relation, failure point and Where exists.
 
+post_preference(T, P, R, F, _Ctx, Origin, Where, Id) :-
+    nonvar(F), F = room(Of, Room), !,
+    declared_(T, P, Kind, _, _),
+    (   Kind == discrete, R == increasing, Where == none, number(Room),
+        current_predicate(T:choice_setting/5),
+        \+ \+ T:choice_setting(P, _, Of, _, _)
+    ->  true
+    ;   domain_error(room_preference, P-room(Of, Room))
+    ),
+    (   room_preference(T, P, Known, Of, R0), R0 >= Room
+    ->  domain_error(consistent_preferences, P-already_known(Known))
+    ;   true
+    ),
+    new_pref_id_(T, P, Id),
+    ( retract(order_(T, P, Ids0)) -> true ; Ids0 = [] ),
+    append(Ids0, [Id], Ids),
+    assertz(order_(T, P, Ids)),
+    assertz(pref_(T, P, Id, R, F, Origin)),
+    regenerate_rules(T, P).
 post_preference(T, P, R, F, Ctx, Origin, Where, Id) :-
     declared_(T, P, _, _, _),
     (   memberchk(R, [increasing, decreasing]) -> true
@@ -512,6 +559,7 @@ preference_intervals(T, P, Ints) :-
 where_intervals_(T, P, Where, Ints) :-
     ( order_(T, P, Ids) -> true ; Ids = [] ),
     findall(p(Id, R, F, O), ( member(Id, Ids), pref_(T, P, Id, R, F, O),
+                              F \= room(_, _),
                               holds_where_(T, P, Id, Where) ), Ps),
     intervals_(Ps, none, Ints).
 
@@ -612,6 +660,57 @@ best_of(T, _P, Q, Cand, Pieces) :-
     maplist(score_(Pieces), Sols, Scored),
     keysort(Scored, Sorted),
     member(_-(Q-Cand), Sorted).
+
+%!  best_of(+Theory, +Param, ?Quantity, +Candidate, +Pieces, +Room) is nondet.
+%
+%   As best_of/5, with a room preference `room(Of, Threshold, Goals, R)`:
+%   first the candidates at which Goals (proved in Theory) give Of's room R
+%   above Threshold, best first; then the others, roomiest first (ties
+%   best first), those where the room cannot be computed last.
+
+best_of(T, _P, Q, Cand, Pieces, room(_, Thr, Goals, R)) :-
+    findall(Q-Cand, grasper_ebg:prove(T, Cand, _), Sols),
+    maplist(score_(Pieces), Sols, Scored),
+    keysort(Scored, Sorted),
+    (   member(_-(Q-Cand), Sorted), roomy_(T, Goals, R, Thr)
+    ;   % reached only when no roomy candidate gives a plan: the rooms of all
+        findall(Room-QC, ( member(_-QC, Sorted), room_at_(T, QC, Q-Cand, Goals, R, Room) ), Rooms),
+        findall(Key-QC, ( member(Room-QC, Rooms), Room =< Thr, Key is -Room ), Tight0),
+        keysort(Tight0, Tight),
+        (   member(_-(Q-Cand), Tight)
+        ;   member(_-(Q-Cand), Sorted), \+ memberchk(_-(Q-Cand), Rooms)
+        )
+    ).
+
+roomy_(T, Goals, R, Thr) :-
+    \+ \+ ( maplist(call_goal_(T), Goals), R > Thr ).
+
+% room_at_(T, QC, Q-Cand, Goals, R, Room): Room is R after Goals, with the
+% candidate QC in place of Q-Cand (the goals' variables left unbound).
+room_at_(T, QC, QCand, Goals, R, Room) :-
+    copy_term(QCand-Goals-R, QC-G1-R1),
+    maplist(call_goal_(T), G1), !,
+    Room = R1.
+
+%!  room_preference(?Theory, ?Param, ?Id, ?Of, ?Room) is nondet.
+%
+%   Preference Id of discrete Param prefers candidates at which continuous
+%   parameter Of has more room than Room (see the module doc).
+
+room_preference(T, P, Id, Of, R) :- pref_(T, P, Id, increasing, room(Of, R), _).
+
+%!  choice_room(+Theory, +Discrete, +Context, +Param, -Room:number) is semidet.
+%
+%   Room is Param's room L_high - L_low at the candidate of Discrete in
+%   Context (Discrete's rule consequent as instantiated at a failure), as
+%   best_of/6 judges candidates: if Theory declares that Discrete's choice
+%   sets up Param's context (choice_setting/5).
+
+choice_room(T, D, Ctx, P, Room) :-
+    current_predicate(T:choice_setting/5),
+    copy_term(Ctx, C),
+    room_goals_(T, D, C, P, Room, Goals),
+    maplist(call_goal_(T), Goals), !.
 
 score_(Pieces, Q-C, NegS-(Q-C)) :-
     Pieces = [X0-F0|_],

@@ -27,7 +27,7 @@
 :- use_module(grasper_prolog(tune), [tune/5, unexplained_summary/2]).
 :- use_module(grasper_prolog(params),
               [post_preference/8, eval_expr/5, preference_intervals/3,
-               failure_where/4]).
+               failure_where/4, choice_room/5]).
 :- use_module(grasper_prolog(qcalc), [test_goal/1]).
 
 :- dynamic
@@ -344,6 +344,22 @@ new_tuning_id_(T, Id) :-
     aggregate_all(count, tuning_(T, _, _, _), N), N1 is N + 1,
     format(atom(Id), 'tuning_~d', [N1]).
 
+post_(T, PlanId, Origin, Param-room(Of), P0-N0, P-N) :- !,
+    plan_known_(PlanId, T, _, Proof, _),
+    once(sub_pnode_(Proof, pnode(Param, _, _, Ctx, _))),
+    (   choice_room(T, Param, Ctx, Of, Room0)
+    ->  Room is round(Room0 * 100) / 100,
+        catch(( post_preference(T, Param, increasing, room(Of, Room), Ctx, Origin, none, PId),
+                P = [posted(Param, increase, PId)|P0], N = N0 ),
+              error(domain_error(consistent_preferences, Why), _),
+              ( P = P0,
+                format(string(Note), "~w: preference for more room of ~w than ~w not posted: ~q",
+                       [Param, Of, Room, Why]),
+                N = [Note|N0] ))
+    ;   P = P0,
+        format(string(Note), "~w: the room of ~w at the failure cannot be computed", [Param, Of]),
+        N = [Note|N0]
+    ).
 post_(T, PlanId, Origin, Param-Dir, P0-N0, P-N) :-
     dir_relation_(Dir, Rel),
     plan_known_(PlanId, T, _, Proof, _),

@@ -165,16 +165,26 @@ tuning_label_(proof(C, Cat, Ps), L, Ps) :-
 
 preferences_text(T, P, Text) :-
     preference_intervals(T, P, Ints),
+    findall(Id-Of-R-O, ( grasper_params:room_preference(T, P, Id, Of, R),
+                         grasper_params:preference(T, P, Id, _, _, O) ), Rooms),
     with_output_to(string(Text),
-                   (   Ints == []
+                   (   Ints == [], Rooms == []
                    ->  format("~w: no preferences (flat quality function)~n", [P])
-                   ;   forall(member(I, Ints), pref_line_(P, I))
+                   ;   forall(member(I, Ints), pref_line_(P, I)),
+                       forall(member(Room, Rooms), room_line_(P, Room))
                    )).
+
+room_line_(P, Id-Of-R-O) :-
+    format("~w ~w: prefer candidates where the room of ~w > ~4g", [P, Id, Of, R]),
+    origin_text_(O).
 
 pref_line_(P, preference(Id, Lo, Hi, R, O)) :-
     (   grasper_params:preference_where(_, P, Id, W) -> true ; W = none ),
     grasper_params:where_text(W, WT),
     format("~w ~w: <~q, ~q, ~w>~s", [P, Id, Lo, Hi, R, WT]),
+    origin_text_(O).
+
+origin_text_(O) :-
     (   O = origin(trial(Tr), expectation(E, _), tuning(Tu))
     ->  format("  from trial ~w, violated ~s, ~w~n", [Tr, E, Tu])
     ;   format("  origin ~q~n", [O])

@@ -65,9 +65,17 @@ summary_line_(T, Line) :-
     preference_where(T, P, Id, W), where_text(W, WT),
     (   tuning_record(T, TId, _, tuning(Target, Proofs, _, _))
     ->  functor(Target, TN, _),
-        findall(C, ( member(proof(conflict(C, _, _), _, _), Proofs) ), Cs),
-        (   Cs == [] -> Why = ""
-        ;   format(string(Why), "; ~w pulled both ways, resolved by rule 2.2", [Cs])
+        findall(C, ( member(proof(conflict(C, _, _), _, Sub), Proofs),
+                     \+ memberchk(proof(more_room(_, _), _, _), Sub) ), Cs),
+        findall(C-D, ( member(proof(conflict(C, _, _), _, Sub), Proofs),
+                       memberchk(proof(more_room(_, chosen_by(D)), _, _), Sub) ), Rs),
+        (   Cs == [] -> Why0 = ""
+        ;   format(string(Why0), "; ~w pulled both ways, resolved by rule 2.2", [Cs])
+        ),
+        (   Rs == [] -> Why = Why0
+        ;   Rs = [C1-D1|_],
+            format(string(Why), "~s; ~w pulled both ways by equally suspect tests: more room for it through the choice of ~w",
+                   [Why0, C1, D1])
         ),
         format(string(Tuned), "raise PS(~w)~s", [TN, Why])
     ;   Tuned = "tuning record not kept"

@@ -112,7 +112,15 @@ is as suspect (R within 0.1 of it) and would tune one of the same
 parameters the other way: then the evidence cannot tell which test the
 world falsified (beside a neighbour, an opening midway between the
 object's and the neighbour's failure points has equal margins both ways)
-and the failure is *unexplained*, nothing tuned; the proof records the whole
+and nothing is tuned at that parameter.  If the theory declares that a
+discrete parameter of the plan sets up that parameter's context
+(`choice_setting/5`: the face pair sets up the opening), more room for it
+raises the probability of both tests at once: the proof records
+`conflict(Param, raised_by(..), lowered_by(..))` with
+`more_room(Param, chosen_by(Discrete))`, and Tuned is
+`[Discrete-room(Param)]` (grasper_plan posts a room preference:
+prefer candidates with more room than this failure's).  Otherwise the
+failure is *unexplained*; the proof records the whole
 ranking as `Test-relative_margin(M, B, R)` (R `infinite` when B = 0).  If
 no test under the justification is plausibly falsified the failure is
 *unexplained*: nothing is tuned, and tune/5 returns
@@ -177,13 +185,18 @@ tune_(S, T, Proof, GenProof, Just0, Tuning) :-
         (   member(s(_, TId, TG, RM), Ranked), plausible_(RM),
             ps_up_all_(S, T, TId, Proofs, Tuned), Proofs \== []
         ->  (   equally_suspect_opposite_(S, T, Ranked, TId, RM, Tuned)
-            ->  Tuning = unexplained(Just, Ranking, Values)
+            ->  (   room_tuning_(S, T, JId, Just, Values, equally_suspect, Tuning0)
+                ->  Tuning = Tuning0
+                ;   Tuning = unexplained(Just, Ranking, Values)
+                )
             ;   Tuning = tuning(TG, [proof(most_suspect(TG, RM),
                                            suspect_ranking(Ranking), Proofs)],
                                 Tuned, Values)
             )
         ;   \+ ( member(s(_, _, _, RM), Ranked), plausible_(RM) )
         ->  Tuning = unexplained(Just, Ranking, Values)
+        ;   room_tuning_(S, T, JId, Just, Values, no_room, Tuning0)
+        ->  Tuning = Tuning0
         ;   % tests within their bounds exist, but none leads to a parameter
             % that can move: the paper's rule over every test under the
             % justification (e.g. a slip on near-parallel faces: the face
@@ -205,6 +218,27 @@ equally_suspect_opposite_(S, T, Ranked, TId, relative_margin(_, _, R1), Tuned) :
     RM2 = relative_margin(_, _, R2), number(R2), abs(R2 - R1) =< Eps,
     ps_up_all_(S, T, TId2, _, Tuned2),
     member(P-D1, Tuned), member(P-D2, Tuned2), D1 \== D2, !.
+
+% room_tuning_(S, T, JId, Just, Values, Why, Tuning): the plausible tests
+% under the justification pull a parameter P both ways, and nothing else
+% resolves it (Why: `equally_suspect`, the tests are as suspect as each
+% other; `no_room`, P cannot move either way and no other parameter can
+% help).  If the plan's discrete parameter D sets up P's context (the
+% theory's choice_setting/5), a candidate of D at which P has more room
+% raises the probability of both: Tuned is `[D-room(P)]`.
+room_tuning_(S, T, JId, Just, Values, Why,
+             tuning(Just, [proof(conflict(P, raised_by(Ups), lowered_by(Downs)),
+                                 qualitative_probability(Why),
+                                 [proof(more_room(P, chosen_by(D)), qualitative_probability(room),
+                                        [proof(pp_choice(D, P), plan_parameter, [])])])],
+                    [D-room(P)], Values)) :-
+    current_predicate(T:choice_setting/5),
+    T:choice_setting(D, _, P, _, _),
+    T:parameter(D, discrete, _, _),
+    once(pp_(S, _, D)),
+    pp_(S, Y, P),
+    pulling_tests_(S, T, JId, Y, +, Ups), Ups \== [],
+    pulling_tests_(S, T, JId, Y, -, Downs), Downs \== [], !.
 
 suspect_tie_(0.1).          % relative margins this close are equally suspect
 
