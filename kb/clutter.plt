@@ -189,7 +189,7 @@ test(a_room_preference_saves_loads_and_reads, [setup(reset_)]) :-
     tmp_file(clutter_kb, Dir), make_directory(Dir),
     grasper_store:learned_save(grasper_domain, Dir, File),
     read_file_to_string(File, Saved, []),
-    assertion(sub_string(Saved, _, _, _, "more room for it through the choice of grasp_faces")),
+    assertion(sub_string(Saved, _, _, _, "nothing else resolves it: prefer grasp_faces with more room for it")),
     grasper_params:params_snapshot(grasper_domain, Before),
     grasper_store:learned_load(grasper_domain, Dir),
     grasper_params:params_snapshot(grasper_domain, After),

@@ -74,7 +74,7 @@ summary_line_(T, Line) :-
         ),
         (   Rs == [] -> Why = Why0
         ;   Rs = [C1-D1|_],
-            format(string(Why), "~s; ~w pulled both ways by equally suspect tests: more room for it through the choice of ~w",
+            format(string(Why), "~s; ~w pulled both ways and nothing else resolves it: prefer ~w with more room for it",
                    [Why0, C1, D1])
         ),
         format(string(Tuned), "raise PS(~w)~s", [TN, Why])
