@@ -27,7 +27,7 @@
           ]).
 :- use_module(library(error),
               [must_be/2, domain_error/2, existence_error/2]).
-:- use_module(library(apply), [maplist/2, maplist/3, foldl/4]).
+:- use_module(library(apply), [maplist/2, maplist/3, foldl/4, partition/4]).
 :- use_module(library(lists),
               [append/3, append/2, nth1/3, last/2, max_list/2, member/2,
                reverse/2]).
@@ -502,13 +502,18 @@ new_pref_id_(T, P, Id) :-
     format(atom(Id), '~w_pref_~w', [P, N1]),
     \+ pref_(T, P, Id, _, _, _), !.
 
+% Room preferences (not along the quantity) keep their places after the others.
 insert_pref_(T, P, Ctx, Ids0, New, Ids) :-
-    maplist(keyed_(T, P, Ctx), Ids0, Keyed0),
+    partition(room_pref_id_(T, P), Ids0, Rooms, Ids1),
+    maplist(keyed_(T, P, Ctx), Ids1, Keyed0),
     New = Id-R-V,
     rel_rank_(R, RR),
     append(Keyed0, [(V-RR)-Id], Keyed),
     msort_stable_(Keyed, Sorted),
-    pairs_values(Sorted, Ids).
+    pairs_values(Sorted, Ids2),
+    append(Ids2, Rooms, Ids).
+
+room_pref_id_(T, P, Id) :- room_preference(T, P, Id, _, _).
 
 keyed_(T, P, Ctx, Id, (V-RR)-Id) :-
     pref_(T, P, Id, R, F, _),
