@@ -30,7 +30,7 @@
 :- use_module(library(apply), [maplist/2, maplist/3, foldl/4, partition/4]).
 :- use_module(library(lists),
               [append/3, append/2, nth1/3, last/2, max_list/2, member/2,
-               reverse/2]).
+               reverse/2, subtract/3]).
 :- use_module(library(pairs), [pairs_values/2]).
 
 :- dynamic
@@ -118,7 +118,8 @@ the dimension, e.g. degrees between faces, does not depend on context).
 that choosing a candidate of discrete D sets up continuous P's context
 (`choice_setting/5`), a preference `increasing` at `room(P, R)` says:
 prefer the candidates at which P has more room than R (L_high - L_low of
-P there, the parameters in between at their initial values).  Its rule
+P there, the parameters in between at their initial values); a larger R
+posted later supersedes it.  Its rule
 tries D's candidates best first among those with room above the largest
 such R, then the others in the same order (best_of/6), so a roomier
 candidate is preferred but a tight one is still tried when no other
@@ -353,9 +354,14 @@ post_preference(T, P, R, F, _Ctx, Origin, Where, Id) :-
     ->  domain_error(consistent_preferences, P-already_known(Known))
     ;   true
     ),
-    new_pref_id_(T, P, Id),
+    % it supersedes the smaller room preferences of the same parameter (only
+    % the largest room is used), so the learned file keeps one
+    findall(Old, room_preference(T, P, Old, Of, _), Olds),
+    forall(member(Old, Olds), retract(pref_(T, P, Old, _, _, _))),
+    room_pref_id_(T, P, Origin, Id),
     ( retract(order_(T, P, Ids0)) -> true ; Ids0 = [] ),
-    append(Ids0, [Id], Ids),
+    subtract(Ids0, Olds, Ids1),
+    append(Ids1, [Id], Ids),
     assertz(order_(T, P, Ids)),
     assertz(pref_(T, P, Id, R, F, Origin)),
     regenerate_rules(T, P).
@@ -514,6 +520,16 @@ insert_pref_(T, P, Ctx, Ids0, New, Ids) :-
     append(Ids2, Rooms, Ids).
 
 room_pref_id_(T, P, Id) :- room_preference(T, P, Id, _, _).
+
+% A room preference is named after its trial (ids of superseded ones are
+% not reused).
+room_pref_id_(T, P, Origin, Id) :-
+    (   nonvar(Origin), Origin = origin(trial(Tr), _, _), atomic(Tr),
+        format(atom(Id), '~w_room_~w', [P, Tr]),
+        \+ pref_(T, P, Id, _, _, _)
+    ->  true
+    ;   new_pref_id_(T, P, Id)
+    ).
 
 keyed_(T, P, Ctx, Id, (V-RR)-Id) :-
     pref_(T, P, Id, R, F, _),
