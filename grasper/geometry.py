@@ -40,6 +40,7 @@ __all__ = [
     "neighbour_side",
     "grasp_site",
     "clear_shift",
+    "face_protrusion",
     "polygon_problem",
 ]
 
@@ -375,6 +376,40 @@ def clear_shift(
     if need > cap:
         return 0.0
     return round(min(cap, need + margin), 6)
+
+
+def face_protrusion(
+    vertices: Vertices, faces: Vertices, x: float, y: float, angle_deg: float, band_mm: float
+) -> float:
+    """How far (mm, >= 0) the object reaches beyond its grasped faces along the closing
+    axis inside the pad band: its extent there past that of the faces' hull (the
+    quadrilateral of their four end points ``faces``), on the two sides of ``(x, y)``
+    together.  Closing on the band, the pads stop that much wider than on the faces.
+
+    >>> bar = [(-2, -6), (2, -6), (2, 6), (-2, 6)]          # a bar 4 wide, 12 long
+    >>> face_protrusion(bar, [(2, -6), (2, 6), (-2, 6), (-2, -6)], 0, 0, 0, 20)
+    0.0
+    >>> bell = [(-2, -6), (2, -6), (2, 6), (8, 6), (8, 16), (-8, 16), (-8, 6), (-2, 6)]
+    >>> face_protrusion(bell, [(2, -6), (2, 6), (-2, 6), (-2, -6)], 0, 0, 0, 20)   # 6 each side
+    12.0
+
+    Raises:
+        GeometryError: the input is not as the module doc says, or GEOS failed on it.
+    """
+    poly = _polygon(vertices, "face_protrusion: the object")
+    ends = _points(faces, "face_protrusion: the faces")
+    x, y, angle_deg = _number("x", x), _number("y", y), _number("angle_deg", angle_deg)
+    band_mm = _band_mm(band_mm)
+    try:
+        hull = shapely.convex_hull(shapely.multipoints(ends))
+        body, reach = shapely.intersection(_in_grasp_frame([poly, hull], x, y, angle_deg), _band(band_mm))
+        if body.is_empty:
+            return 0.0
+        bmin, _, bmax, _ = body.bounds
+        hmin, _, hmax, _ = reach.bounds if not reach.is_empty else (0.0, 0.0, 0.0, 0.0)
+    except GEOSException as err:
+        raise GeometryError(f"face_protrusion: GEOS failed: {err}") from err
+    return round(max(0.0, bmax - hmax) + max(0.0, hmin - bmin), 6)
 
 
 def _unit(dx: float, dy: float) -> tuple[float, float]:

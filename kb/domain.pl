@@ -167,7 +167,19 @@ rule(no_gripper_collision_neighbours,
      ]).
 rule(secure_grasp, secure_grasp(G, O, F1, F2, Ang, Xf, Yf, A, S, Sep, W),
      [ fingers_surround_object(G, O, Xf, Yf, A, Sep, W),
+       pads_meet_faces(G, O, F1, F2, Xf, Yf, A),
        stable_grasp(G, O, F1, F2, Ang, S)
+     ]).
+% Within the pads' band the piece reaches past the grasped faces (its
+% edges as well as its vertices: a dumbbell's bell beside a bar shorter
+% than the pads, a comb's next tine), on both sides together, by no more
+% than the close expects the opening to differ from their separation: the
+% pads close on the faces.
+rule(pads_meet_faces, pads_meet_faces(G, O, F1, F2, X, Y, A),
+     [ finger_parallel_width(G, B),
+       face_protrusion(O, F1, F2, X, Y, A, B, P),
+       close_opening_tolerance_mm(Tol),
+       le(P, Tol)
      ]).
 rule(fingers_surround_object, fingers_surround_object(G, O, X, Y, A, Sep, W),
      [ surround_tolerance_mm(Tol),
@@ -285,6 +297,7 @@ leaf_(neighbour_side(_, _, _, _, _, _, _)).
 leaf_(object_extents(_, _, _, _, _, _, _, _, _, _, _)).
 leaf_(neighbour_gaps(_, _, _, _, _, _, _, _, _, _, _)).
 leaf_(grasp_point_at(_, _, _, _, _, _, _, _, _)).
+leaf_(face_protrusion(_, _, _, _, _, _, _, _)).
 leaf_(face_pair(_, _, _, _)).
 leaf_(face_overlap(_, _, _, _)).
 leaf_(face_separation(_, _, _, _)).
@@ -314,6 +327,7 @@ data_approximate(neighbour_gaps(_, _, _, _, _, _, _, _, _, N, F), Q) :- member(Q
 data_approximate(neighbour_clear_shift(_, _, _, _, _, _, _, _, V), V).
 data_approximate(face_pair(_, _, _, Ang), Ang).
 data_approximate(face_overlap(_, _, _, Ov), Ov).
+data_approximate(face_protrusion(_, _, _, _, _, _, _, P), P).
 data_approximate(face_separation(_, _, _, Sep), Sep).
 data_approximate(grasp_point(_, _, _, X, Y), Q) :- member(Q, [X, Y]).
 data_approximate(grasp_angle(_, _, _, A), A).
@@ -360,6 +374,7 @@ error_bound_(Unit, B) :-
 %   outline and is not declared.
 
 influence(object_extents(_, _, _, _, B, _, _, _, _, N, F), Out, B, +) :- member(Out, [N, F]).
+influence(face_protrusion(_, _, _, _, _, _, B, P), P, B, +).
 influence(object_extents(_, _, _, _, _, _, _, _, Off, N, _), N, Off, +).
 influence(object_extents(_, _, _, _, _, _, _, _, Off, _, F), F, Off, -).
 influence(neighbour_gaps(_, _, _, _, B, _, _, _, _, N, F), Out, B, -) :- member(Out, [N, F]).
@@ -389,6 +404,19 @@ neighbour_side(O, X, Y, A, B, Su, Sv) :-
         remember_(N, side_memo_(N, O, X, Y, A, B, Su0, Sv0))
     ),
     Su = Su0, Sv = Sv0.
+
+%!  face_protrusion(+O, +F1, +F2, +X, +Y, +A, +Band, -P) is det.
+%
+%   P (mm) is how far object O reaches past its faces F1 and F2 along the
+%   closing axis at angle A within the pads' band of width Band centred on
+%   (X, Y), both sides together (grasper.geometry:face_protrusion/6).
+
+face_protrusion(O, F1, F2, X, Y, A, B, P) :-
+    object_polygon(O, Vs),
+    face(O, F1, X1, Y1, X2, Y2),
+    face(O, F2, X3, Y3, X4, Y4),
+    py_call('grasper.geometry':face_protrusion(Vs, [[X1, Y1], [X2, Y2], [X3, Y3], [X4, Y4]],
+                                               X, Y, A, B), P).
 
 %!  object_extents(+O, +X0, +Y0, +A, +Band, +Su, +Sv, +S, +Off, -Near, -Far) is det.
 %!  neighbour_gaps(+O, +X0, +Y0, +A, +Band, +Su, +Sv, +S, +Off, -NearGap, -FarGap) is det.

@@ -377,4 +377,34 @@ test(hold_within_limit_is_not_a_violation, [setup(reset_), true(Ok == true)]) :-
     plan_(Id, _, _),
     grasper_plan:check_step(Id, 5, ['opening_change'-0.5], Ok, _).
 
+
+% A bar 4 mm wide and 12 long between two bells whose edges slant across the
+% pads' band: no vertex of a bell lies in the band, but the bells' edges
+% cross it 5 mm beyond each of the bar's faces (f4, f10), so the pads would
+% close 10 mm wide on them.  The bells' ends (f1, f7) are met squarely.
+dumbbell_scene_ :-
+    Vs0 = [[-12,-20],[12,-20],[12,-14],[2,-6],[2,6],[12,14],[12,20],[-12,20],
+           [-12,14],[-2,6],[-2,-6],[-12,-14]],
+    findall([X,Y], ( member([X0,Y], Vs0), X is X0 + 330 ), Vs),
+    grasper_scene:scene_assert([object(o1, Vs)], o1, gripper(g, 10, 90, 20, 8)).
+
+pads_meet_(F1, F2) :-
+    grasper_domain:grasp_point(o1, F1, F2, X, Y),
+    grasper_domain:grasp_angle(o1, F1, F2, A),
+    grasper_ebg:prove(grasper_domain, pads_meet_faces(g, o1, F1, F2, X, Y, A), _).
+
+test(pads_do_not_grasp_a_bar_between_slanted_bells, [setup(reset_)]) :-
+    dumbbell_scene_,
+    grasper_domain:grasp_point(o1, f4, f10, X, Y),
+    grasper_domain:grasp_angle(o1, f4, f10, A),
+    grasper_domain:face_protrusion(o1, f4, f10, X, Y, A, 20, P),
+    assertion(abs(P - 10.0) < 1.0e-6),
+    assertion(\+ pads_meet_(f4, f10)),
+    assertion(pads_meet_(f1, f7)),
+    % planned: another pair (the vertices of the bar pair all lie on its faces)
+    grasper_plan:plan_goal(grasper_domain, grasp_object(g, o1), Id, _),
+    grasper_plan:plan_parameter_values(Id, PVs),
+    memberchk(grasp_faces-chosen_grasp_faces(_, _, G1, G2, _), PVs),
+    assertion(G1-G2 \== f4-f10).
+
 :- end_tests(grasper_domain).
