@@ -26,7 +26,8 @@
     side_memo_/8,           % Generation, O, X, Y, A, Band, Su, Sv
     site_memo_/14,          % Generation, O, X, Y, A, Band, Su, Sv, S, Off, Near, Far, NearGap, FarGap
     clear_memo_/10,         % Generation, O, X, Y, A, Band, Sv, Margin, MaxS, Shift
-    memo_generation_/1,     % Generation of the side, site and clear memos
+    protrusion_memo_/9,     % Generation, O, F1, F2, X, Y, A, Band, P
+    memo_generation_/1,     % Generation of the side, site, clear and protrusion memos
     error_bound_cache_/2.   % Unit, Bound (grasper.perception.error_bounds)
 
 /** <module> The grasping domain theory
@@ -409,14 +410,21 @@ neighbour_side(O, X, Y, A, B, Su, Sv) :-
 %
 %   P (mm) is how far object O reaches past its faces F1 and F2 along the
 %   closing axis at angle A within the pads' band of width Band centred on
-%   (X, Y), both sides together (grasper.geometry:face_protrusion/6).
+%   (X, Y), both sides together (grasper.geometry:face_protrusion/6;
+%   computed once per scene and arguments).
 
 face_protrusion(O, F1, F2, X, Y, A, B, P) :-
-    object_polygon(O, Vs),
-    face(O, F1, X1, Y1, X2, Y2),
-    face(O, F2, X3, Y3, X4, Y4),
-    py_call('grasper.geometry':face_protrusion(Vs, [[X1, Y1], [X2, Y2], [X3, Y3], [X4, Y4]],
-                                               X, Y, A, B), P).
+    scene_generation(N),
+    (   protrusion_memo_(N, O, F1, F2, X, Y, A, B, P0)
+    ->  true
+    ;   object_polygon(O, Vs),
+        face(O, F1, X1, Y1, X2, Y2),
+        face(O, F2, X3, Y3, X4, Y4),
+        py_call('grasper.geometry':face_protrusion(Vs, [[X1, Y1], [X2, Y2], [X3, Y3], [X4, Y4]],
+                                                   X, Y, A, B), P0),
+        remember_(N, protrusion_memo_(N, O, F1, F2, X, Y, A, B, P0))
+    ),
+    P = P0.
 
 %!  object_extents(+O, +X0, +Y0, +A, +Band, +Su, +Sv, +S, +Off, -Near, -Far) is det.
 %!  neighbour_gaps(+O, +X0, +Y0, +A, +Band, +Su, +Sv, +S, +Off, -NearGap, -FarGap) is det.
@@ -453,6 +461,7 @@ remember_(N, Fact) :-
     ;   retractall(side_memo_(_, _, _, _, _, _, _, _)),
         retractall(site_memo_(_, _, _, _, _, _, _, _, _, _, _, _, _, _)),
         retractall(clear_memo_(_, _, _, _, _, _, _, _, _, _)),
+        retractall(protrusion_memo_(_, _, _, _, _, _, _, _, _)),
         retractall(memo_generation_(_)),
         assertz(memo_generation_(N))
     ),
