@@ -63,8 +63,8 @@ summary_lines_(T, Lines) :-
 summary_line_(T, Line) :-
     preference(T, P, Id, R, F, origin(trial(Tr), expectation(E, _), tuning(TId))),
     preference_where(T, P, Id, W), where_text(W, WT),
-    (   tuning_record(T, TId, _, tuning(Target, Proofs, _, _))
-    ->  functor(Target, TN, _),
+    (   tuning_record(T, TId, _, tuning(Target, Proofs, _, Values))
+    ->  target_text_(Target, Values, TN),
         findall(C, ( member(proof(conflict(C, _, _), _, Sub), Proofs),
                      \+ memberchk(proof(more_room(_, _), _, _), Sub) ), Cs),
         findall(C-D, ( member(proof(conflict(C, _, _), _, Sub), Proofs),
@@ -82,6 +82,17 @@ summary_line_(T, Line) :-
     ),
     format(string(Line), "  ~w ~w: ~w from ~q~s -- trial ~w violated ~s; ~w: ~s",
            [P, Id, R, F, WT, Tr, E, TId, Tuned]).
+
+% A goal's name; a test (the most suspect one) with its values at the failure.
+target_text_(Target, Values, Text) :-
+    (   Target =.. [Op, A, B], memberchk(Op, [lt, le, gt, ge]), is_list(Values)
+    ->  maplist(value_of_(Values), [A, B], [VA, VB]),
+        format(string(Text), "~w(~w, ~w), the most suspect test", [Op, VA, VB])
+    ;   functor(Target, N, _), format(string(Text), "~w", [N])
+    ).
+
+value_of_(Values, Q, V) :-
+    (   memberchk(Q=V0, Values), number(V0) -> V is round(V0 * 100) / 100 ; V = Q ).
 
 %!  learned_load(+Theory, +KbDir) is det.
 %

@@ -79,7 +79,14 @@ test(learned_file_is_readable_prolog_with_a_header, [setup(reset_)]) :-
     read_file_to_string(F, S, []),
     assertion(sub_string(S, 0, _, _, "%")),
     assertion(sub_string(S, _, _, _, "learned_preference(opening_width")),
-    assertion(sub_string(S, _, _, _, "learned_rule(opening_width")).
+    assertion(sub_string(S, _, _, _, "learned_rule(opening_width")),
+    assertion(sub_string(S, _, _, _, "raise PS(no_gripper_collision)")).
+
+test(a_most_suspect_test_is_named_with_its_values_in_the_header) :-
+    grasper_store:target_text_(le('Q47', 'Q43'), ['Q43'=33.549, 'Q47'=32.6912], T1),
+    assertion(T1 == "le(32.69, 33.55), the most suspect test"),
+    grasper_store:target_text_(no_gripper_collision('Q1', 'Q2'), ['Q1'=1], T2),
+    assertion(T2 == "no_gripper_collision").
 
 test(a_write_that_fails_leaves_the_old_file, [setup(reset_), cleanup(reset_)]) :-
     tmp_kb_(D), scene_, learn_once_,
