@@ -121,7 +121,7 @@ prefer the candidates at which P has more room than R (L_high - L_low of
 P there, the parameters in between at their initial values); a larger R
 posted later supersedes it.  Its rule
 tries D's candidates best first among those with room above the largest
-such R, then the others in the same order (best_of/6), so a roomier
+such R, then the others roomiest first (best_of/6), so a roomier
 candidate is preferred but a tight one is still tried when no other
 works.  Room preferences are kept in the parameter's order but are not
 part of its quality function along the quantity.
@@ -340,6 +340,9 @@ post_preference(T, P, R, F, Ctx, Origin, Id) :-
 %   As post_preference/7, the preference holding only where Where says
 %   (`none`: everywhere; else a term of failure_where/4).  It is known
 %   already if one with the same relation, failure point and Where exists.
+%   FailPoint `room(Of, R)` posts a room preference of a discrete Param
+%   (increasing, Where `none`; see the module doc): known already if one
+%   with a room of at least R exists, else it supersedes the others.
 
 post_preference(T, P, R, F, _Ctx, Origin, Where, Id) :-
     nonvar(F), F = room(Of, Room), !,
@@ -510,7 +513,7 @@ new_pref_id_(T, P, Id) :-
 
 % Room preferences (not along the quantity) keep their places after the others.
 insert_pref_(T, P, Ctx, Ids0, New, Ids) :-
-    partition(room_pref_id_(T, P), Ids0, Rooms, Ids1),
+    partition(is_room_pref_(T, P), Ids0, Rooms, Ids1),
     maplist(keyed_(T, P, Ctx), Ids1, Keyed0),
     New = Id-R-V,
     rel_rank_(R, RR),
@@ -519,7 +522,7 @@ insert_pref_(T, P, Ctx, Ids0, New, Ids) :-
     pairs_values(Sorted, Ids2),
     append(Ids2, Rooms, Ids).
 
-room_pref_id_(T, P, Id) :- room_preference(T, P, Id, _, _).
+is_room_pref_(T, P, Id) :- room_preference(T, P, Id, _, _).
 
 % A room preference is named after its trial (ids of superseded ones are
 % not reused).
