@@ -680,10 +680,15 @@ piece_value_([X1-F1, X2-F2|T], X, Q) :-
 %   Candidate to them best first (ties keep enumeration order).
 
 best_of(T, _P, Q, Cand, Pieces) :-
+    ranked_(T, Q, Cand, Pieces, Sorted),
+    member(_-(Q-Cand), Sorted).
+
+% ranked_(T, Q, Cand, Pieces, Sorted): the solutions Q-Cand of Cand as
+% NegQuality-(Q-Cand), best first (ties in enumeration order).
+ranked_(T, Q, Cand, Pieces, Sorted) :-
     findall(Q-Cand, grasper_ebg:prove(T, Cand, _), Sols),
     maplist(score_(Pieces), Sols, Scored),
-    keysort(Scored, Sorted),
-    member(_-(Q-Cand), Sorted).
+    keysort(Scored, Sorted).
 
 %!  best_of(+Theory, +Param, ?Quantity, +Candidate, +Pieces, +Room) is nondet.
 %
@@ -693,9 +698,7 @@ best_of(T, _P, Q, Cand, Pieces) :-
 %   best first), those where the room cannot be computed last.
 
 best_of(T, _P, Q, Cand, Pieces, room(_, Thr, Goals, R)) :-
-    findall(Q-Cand, grasper_ebg:prove(T, Cand, _), Sols),
-    maplist(score_(Pieces), Sols, Scored),
-    keysort(Scored, Sorted),
+    ranked_(T, Q, Cand, Pieces, Sorted),
     (   member(_-(Q-Cand), Sorted), roomy_(T, Goals, R, Thr)
     ;   % reached only when no roomy candidate gives a plan: the rooms of all
         findall(Room-QC, ( member(_-QC, Sorted), room_at_(T, QC, Q-Cand, Goals, R, Room) ), Rooms),

@@ -344,35 +344,35 @@ new_tuning_id_(T, Id) :-
     aggregate_all(count, tuning_(T, _, _, _), N), N1 is N + 1,
     format(atom(Id), 'tuning_~d', [N1]).
 
-post_(T, PlanId, Origin, Param-room(Of), P0-N0, P-N) :- !,
+post_(T, PlanId, Origin, Tuned, P0-N0, P-N) :-
     plan_known_(PlanId, T, _, Proof, _),
-    once(sub_pnode_(Proof, pnode(Param, _, _, Ctx, _))),
-    (   choice_room(T, Param, Ctx, Of, Room0)
-    ->  Room is round(Room0 * 100) / 100,
-        catch(( post_preference(T, Param, increasing, room(Of, Room), Ctx, Origin, none, PId),
-                P = [posted(Param, increase, PId)|P0], N = N0 ),
+    (   preference_of_(T, Proof, Tuned, Param, Dir, Rel, FP, Ctx, Where)
+    ->  catch(( post_preference(T, Param, Rel, FP, Ctx, Origin, Where, PId),
+                P = [posted(Param, Dir, PId)|P0], N = N0 ),
               error(domain_error(consistent_preferences, Why), _),
               ( P = P0,
-                format(string(Note), "~w: preference for more room of ~w than ~w not posted: ~q",
-                       [Param, Of, Room, Why]),
+                format(string(Note), "~w: ~w preference at ~q not posted: ~q",
+                       [Param, Rel, FP, Why]),
                 N = [Note|N0] ))
-    ;   P = P0,
+    ;   Tuned = Param-room(Of)      % the room cannot be computed at the failure
+    ->  P = P0,
         format(string(Note), "~w: the room of ~w at the failure cannot be computed", [Param, Of]),
         N = [Note|N0]
     ).
-post_(T, PlanId, Origin, Param-Dir, P0-N0, P-N) :-
+
+% preference_of_(T, Proof, Tuned, Param, Dir, Relation, FailPoint, Ctx, Where):
+% what a tuning Param-Dir posts: a preference along the quantity at the
+% value the failing rule chose; for Param-room(Of), a room preference at
+% Of's room at the failure (choice_room/5).
+preference_of_(T, Proof, Param-room(Of), Param, increase, increasing, room(Of, Room), Ctx, none) :- !,
+    once(sub_pnode_(Proof, pnode(Param, _, _, Ctx, _))),
+    choice_room(T, Param, Ctx, Of, Room0),
+    Room is round(Room0 * 100) / 100.
+preference_of_(T, Proof, Param-Dir, Param, Dir, Rel, FP, Ctx, Where) :-
     dir_relation_(Dir, Rel),
-    plan_known_(PlanId, T, _, Proof, _),
     once(sub_pnode_(Proof, pnode(Param, _, Value, Ctx, _))),
     failure_point_(T, Param, Value, Ctx, FP),
-    failure_where(T, Param, Ctx, Where),
-    catch(( post_preference(T, Param, Rel, FP, Ctx, Origin, Where, PId),
-            P = [posted(Param, Dir, PId)|P0], N = N0 ),
-          error(domain_error(consistent_preferences, Why), _),
-          ( P = P0,
-            format(string(Note), "~w: ~w preference at ~q not posted: ~q",
-                   [Param, Rel, FP, Why]),
-            N = [Note|N0] )).
+    failure_where(T, Param, Ctx, Where).
 
 dir_relation_(increase, increasing).
 dir_relation_(decrease, decreasing).
