@@ -115,7 +115,10 @@ prove(T, G, node(Id, G, Ps)) :-
 prove_instance_(T, Gen-G, node(instance, Gen, [leaf(Gen), P])) :-
     prove(T, G, P), !.
 
-prove_param_(T, Name, G, pnode(Name, Id, Value, G, Ps)) :-
+prove_param_(T, Name, G, P) :-
+    grasper_params:distinct_values(T, Name, G, grasper_ebg:prove_rule_(T, Name, G, P)).
+
+prove_rule_(T, Name, G, pnode(Name, Id, Value, G, Ps)) :-
     grasper_params:parameter_rule(T, Name, Id, H, B, Value),
     G = H,
     maplist(prove(T), B, Ps).

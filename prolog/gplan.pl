@@ -357,7 +357,8 @@ kind_code_(all, T, _, G, P, U, Gd0, Gd, Code) :-
 kind_code_(operational, T, Mode, G, leaf(G), _, Gd, Gd, Code) :-
     leaf_code_(T, Mode, Gd, G, Code).
 kind_code_(param(Name), T, _, G, P, _, Gd0, Gd,
-           grasper_gplan:param_code_(T, Name, G, P)) :-
+           grasper_params:distinct_values(T, Name, G,
+                                          grasper_gplan:param_code_(T, Name, G, P))) :-
     guarded_(G, Gd0, Gd).
 kind_code_(rule, T, Mode, G, P, U, Gd0, Gd, Code) :-
     functor(G, N, A),

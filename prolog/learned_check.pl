@@ -29,7 +29,9 @@ it holds is checked before it is used: learned_goal_check/3 accepts only
     discrete parameter of the same theory, its candidate goal and a list of
     numeric `X-Quality` pieces; or best_of/6 with a room preference
     `room(Of, Threshold, Goals, Room)`: Of a continuous parameter, a number
-    Threshold, Goals goals as here and Room a variable.
+    Threshold, Goals goals as here and Room a variable;
+  - in a parameter rule, `grasper_params:fallback` (the test that starts a
+    continuous parameter's fallback rules).
 
 A room preference (`learned_preference(P, Id, increasing, room(Of, R), O)`)
 is accepted for a discrete P and a continuous Of, R a number.
@@ -273,10 +275,12 @@ goal_problem_(all(Gen, G), T, Where, Why) :- !,
         )
     ;   Why = "the generator of all/2 is an operational goal of the theory"
     ).
+goal_problem_(M:G, _, rule, _) :- M == grasper_params, G == fallback, !,
+    fail.
 goal_problem_(M:G, T, _, Why) :- !,
     (   best_of_ok_(M:G, T)
     ->  fail
-    ;   Why = "a module-qualified goal other than grasper_params:best_of/5 or /6 of a discrete parameter of this theory"
+    ;   Why = "a module-qualified goal other than grasper_params:best_of/5 or /6 of a discrete parameter of this theory, or grasper_params:fallback in a rule"
     ).
 goal_problem_(G, T, _, Why) :-
     (   functor(G, operator, 3), operational_(T, G)

@@ -2,6 +2,10 @@
           [ % Parameter rules
             parameter_rule/6,           % +Theory, ?Param, ?Id, ?Head, ?Body, ?Value
             regenerate_rules/2,         % +Theory, +Param
+            fallback/0,
+            with_fallbacks/1,           % :Goal
+            has_fallbacks/1,            % +Theory
+            distinct_values/4,          % +Theory, +Param, +Goal, :Call
             % Preferences
             post_preference/7,          % +Theory, +Param, +Relation, +FailPoint, +Context, +Origin, -Id
             post_preference/8,          % +Theory, +Param, +Relation, +FailPoint, +Context, +Origin, +Where, -Id
@@ -32,6 +36,9 @@
               [append/3, append/2, nth1/3, last/2, max_list/2, member/2,
                reverse/2, subtract/3]).
 :- use_module(library(pairs), [pairs_values/2]).
+:- use_module(library(solution_sequences), [distinct/2]).
+
+:- meta_predicate with_fallbacks(0), distinct_values(+, +, +, 0).
 
 :- dynamic
     rule_/6,                % Theory, Param, Id, Head, Body, ValueExpr
@@ -107,6 +114,18 @@ first maximal region is used when several tie.  A discrete parameter gets one
 rule calling best_of/5: the legal candidate of highest quality, ties in
 enumeration order, the next best on backtracking.
 
+*Fallback rules* (continuous parameters).  After the rules of the maximal
+region come one rule for each other breakpoint of the quality function,
+best first (ties in order along the dimension), each starting with
+fallback/0.  A preference is not a rule: where no plan has every continuous
+parameter at its best value (the best shift moves the pads onto a limb the
+theory rules out, say), the planner tries again with the fallbacks enabled
+(with_fallbacks/1, grasper_plan:plan_goal/5) rather than refuse a scene it
+could grasp with a value it likes less.  A value a fallback gives that an
+earlier rule of the same goal gave already is skipped (distinct_values/4).
+The first pass never sees a fallback, so wherever it finds a plan, that is
+the plan the preferences alone choose.
+
 The failure point of a continuous parameter is the value expression of the
 rule that chose the failing value (so it is general: `l_low` for the initial
 minimum-opening rule), plus the offset `+ D` only if the chosen value
@@ -141,6 +160,48 @@ parameter_rule(T, P, Id, H, B, V) :-
     T:parameter(P, _, _, _),
     (   rule_(T, P, _, _, _, _) -> true ; regenerate_rules(T, P) ),
     rule_(T, P, Id, H, B, V).
+
+%!  fallback is semidet.
+%
+%   True only inside with_fallbacks/1.  The fallback rules of a continuous
+%   parameter (the breakpoints of its quality function outside the maximal
+%   region, see the module doc) start with it, so a planner tries them
+%   only after no plan has every continuous parameter at its best value.
+
+fallback :- nb_current(grasper_fallback_pass, true).
+
+%!  with_fallbacks(:Goal) is semidet.
+%
+%   Call Goal once with the fallback rules enabled.
+
+with_fallbacks(G) :-
+    setup_call_cleanup(nb_setval(grasper_fallback_pass, true),
+                       once(G),
+                       nb_setval(grasper_fallback_pass, false)).
+
+%!  distinct_values(+Theory, +Param, +Goal, :Call) is nondet.
+%
+%   Call (which proves Param's goal Goal by its rules), skipping a value of
+%   a continuous parameter it gave before (to 1e-6) when fallbacks are
+%   enabled: a fallback rule whose value equals the best one in this
+%   context would only repeat the search below it.
+
+distinct_values(T, P, G, Call) :-
+    (   fallback,
+        T:parameter(P, continuous, G0, Q),
+        G0 = G
+    ->  distinct(K, ( call(Call), K is round(Q * 1.0e6) ))
+    ;   call(Call)
+    ).
+
+%!  has_fallbacks(+Theory) is semidet.
+%
+%   Some parameter of Theory has a fallback rule now.
+
+has_fallbacks(T) :-
+    T:parameter(P, continuous, _, _),
+    (   rule_(T, P, _, _, _, _) -> true ; regenerate_rules(T, P) ),
+    rule_(T, P, _, _, [M|_], _), M == grasper_params:fallback, !.
 
 %!  regenerate_rules(+Theory, +Param) is det.
 %
@@ -179,7 +240,10 @@ next_generation_(T, P, G) :-
 guarded_(T, P, Rel, B, rule(H, Body0, V), rule(H, Body, V)) :-
     compile_expr(T, P, H, l_high - l_low, Room, Goals),
     (   Rel == (=<) -> Test = le(Room, B) ; Test = gt(Room, B) ),
-    append(Goals, [Test|Body0], Body).
+    (   Body0 = [M|Body1], M == grasper_params:fallback   % first: cheap to fail
+    ->  append([[M], Goals, [Test|Body1]], Body)
+    ;   append(Goals, [Test|Body0], Body)
+    ).
 
 rules_for_(discrete, T, P, Where, Head, Q, [rule(Head, [Best], quantity)]) :-
     T:parameter_candidates(P, Head, Cand),
@@ -197,9 +261,36 @@ rules_for_(continuous, T, P, Where, Head, Q, Rules) :-
     where_breakpoints_(T, P, Where, Breaks),
     max_region_(Breaks, Ea, Eb),
     (   Ea == Eb
-    ->  Rules = [Rule], peak_rule_(T, P, Head, Q, Ea, Rule)
-    ;   plateau_rules_(T, P, Head, Q, Ea, Eb, Rules)
-    ).
+    ->  Best = [Rule], peak_rule_(T, P, Head, Q, Ea, Rule)
+    ;   plateau_rules_(T, P, Head, Q, Ea, Eb, Best)
+    ),
+    fallback_rules_(T, P, Head, Q, Breaks, Fallbacks),
+    append(Best, Fallbacks, Rules).
+
+% fallback_rules_(T, P, Head, W, Breaks, Rules): a rule for each breakpoint
+% outside the maximal region, best first (ties in order along the
+% dimension), each starting with fallback/0: tried only in the second
+% planning pass.
+fallback_rules_(T, P, Head, W, Breaks, Rules) :-
+    pairs_values(Breaks, Fs),
+    max_list(Fs, Max),
+    append(Before, [E0-Max|Rest], Breaks), !,
+    region_(Rest, Max, Region, After),
+    append(Before, After, Out),
+    findall(NF-E, ( nth1(I, Out, E-F), NF is -F,
+                    \+ ( member(E1, [E0|Region]), E1 == E ),
+                    \+ ( nth1(J, Out, E2-_), J < I, E2 == E ) ), Keyed),
+    keysort(Keyed, Sorted),
+    findall(rule(H, [grasper_params:fallback|B], E),
+            ( member(_-E, Sorted),
+              rule_copy_(Head, W, H, W1),
+              peak_rule_(T, P, H, W1, E, rule(H, B, E)) ), Rules).
+
+% region_(Breaks, Max, Region, After): the breakpoints at Max that follow
+% the first one, and what comes after them.
+region_([E-F|Rest], Max, [E|Region], After) :- F =:= Max, !,
+    region_(Rest, Max, Region, After).
+region_(After, _, [], After).
 
 % room_goals_(T, D, Head, P, Room, Goals): Goals compute P's room at the
 % candidate of D in Head (choice_setting/5 and P's bounds).

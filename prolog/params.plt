@@ -42,6 +42,11 @@ choose_(W) :-
     grasper_params:parameter_rule(pt, width, _, chosen_width(c, W), B, _),
     maplist(grasper_ebg:holds(pt), B), !.
 
+choose_all_(W) :-
+    grasper_params:parameter_rule(pt, width, _, chosen_width(c, W0), B, _),
+    maplist(grasper_ebg:holds(pt), B),
+    W is W0.
+
 post_(R, FP) :- post_preference(pt, width, R, FP, chosen_width(c, _), origin(t, e, x), _).
 
 
@@ -57,8 +62,25 @@ test(flat_rules_choose_nearest_point_of_the_plateau, [setup(reset_)]) :-
 test(increasing_preference_moves_choice_to_the_high_bound, [setup(reset_)]) :-
     post_(increasing, l_low),
     findall(V, parameter_rule(pt, width, _, _, _, V), Vs),
-    assertion(Vs == [l_high]),
+    assertion(Vs == [l_high, l_low]),
     choose_(W), assertion(W =:= 60).
+
+test(the_other_breakpoints_are_fallbacks_tried_only_in_the_second_pass,
+     [setup(reset_)]) :-
+    post_(increasing, l_low),
+    post_(decreasing, l_high),
+    findall(V-Fb, ( parameter_rule(pt, width, _, _, B, V),
+                    ( B = [M|_], M == grasper_params:fallback -> Fb = yes ; Fb = no ) ), Rs),
+    assertion(Rs == [mid(l_low, l_high)-no, l_low-yes, l_high-yes]),
+    assertion(has_fallbacks(pt)),
+    findall(W, choose_all_(W), Ws1),
+    assertion(Ws1 == [40]),
+    findall(W, with_fallbacks(( choose_all_(W), W > 50 )), Ws2),
+    assertion(Ws2 == [60]),
+    assertion(\+ fallback).
+
+test(a_flat_quality_has_no_fallbacks, [setup(reset_)]) :-
+    assertion(\+ has_fallbacks(pt)).
 
 test(shared_bound_is_the_midpoint_of_the_two_failure_points, [setup(reset_)]) :-
     post_(increasing, l_low),

@@ -73,7 +73,9 @@ max_plans_(200).            % plan records kept in memory
 %!  plan_goal(+Theory, +Goal, -PlanId, -FromStored:boolean) is semidet.
 %
 %   Plan Goal: by the stored plans if one applies, else by a full EBG
-%   proof (whose generalization is then stored).  Fails if Goal has no
+%   proof (whose generalization is then stored).  If that finds no plan
+%   and some continuous parameter has fallback rules, it is done again with
+%   them enabled (grasper_params:with_fallbacks/1).  Fails if Goal has no
 %   proof (decided by the stored plans alone when they cover the theory's
 %   alternatives for the scene, see grasper_gplan).
 
@@ -90,14 +92,11 @@ plan_goal(T, Goal, PlanId, FromStored) :-
 plan_goal(T, Goal, Options, PlanId, FromStored) :-
     option(stored(UseStored), Options, true),
     must_be(boolean, UseStored),
-    (   UseStored == true -> gplan_apply(T, Goal, Outcome) ; Outcome = none ),
-    (   Outcome = plan(SId, View, Proof)
-    ->  FromStored = true
-    ;   ebg(T, Goal, Proof, GenProof, Conds)
-    ->  FromStored = false,
-        proof_goal(GenProof, General),
-        store_plan(T, General, Conds, GenProof, SId),
-        proof_view_(Proof, View)
+    (   plan_pass_(T, Goal, UseStored, SId, View, Proof, FromStored)
+    ->  true
+    ;   grasper_params:has_fallbacks(T),
+        grasper_params:with_fallbacks(
+            grasper_plan:plan_pass_(T, Goal, UseStored, SId, View, Proof, FromStored))
     ),
     flag(grasper_plan_id, N, N + 1),
     N1 is N + 1,
@@ -110,6 +109,21 @@ plan_goal(T, Goal, Options, PlanId, FromStored) :-
         retract(plan_(OldId, _, _, _, _, _))
     ->  retractall(plan_summary_(OldId, _))
     ;   true
+    ).
+
+% One planning pass: the stored plans, else a full explanation (stored).
+% The first pass has the continuous parameters at their best values; the
+% second, only if the first finds no plan, tries their fallback values too
+% (grasper_params:fallback/0).
+plan_pass_(T, Goal, UseStored, SId, View, Proof, FromStored) :-
+    (   UseStored == true -> gplan_apply(T, Goal, Outcome) ; Outcome = none ),
+    (   Outcome = plan(SId, View, Proof)
+    ->  FromStored = true
+    ;   ebg(T, Goal, Proof, GenProof, Conds)
+    ->  FromStored = false,
+        proof_goal(GenProof, General),
+        store_plan(T, General, Conds, GenProof, SId),
+        proof_view_(Proof, View)
     ).
 
 % The view of a plan: its operators and parameter goals, the conditions

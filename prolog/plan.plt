@@ -83,4 +83,43 @@ test(no_grasp_when_the_piece_is_too_wide, [setup(too_wide_scene_), fail]) :-
     assertion(grasper_scene:target(o1)),
     plan_(_, _).
 
+% --- a theory with one continuous parameter whose best value may fail a
+% later test: the second pass tries its fallback values -------------------
+:- dynamic fbt:lo/2, fbt:hi/2, fbt:limit/2.
+fbt:rule(pick, pick(X, W), [item(X), chosen_width(X, W), limit(X, L), le(W, L)]).
+fbt:operational(G) :- functor(G, N, A), memberchk(N/A, [item/1, lo/2, hi/2, limit/2]), !.
+fbt:operational(G) :- grasper_qcalc:calculation_goal(G), !.
+fbt:operational(G) :- grasper_qcalc:test_goal(G).
+fbt:parameter(width, continuous, chosen_width(_X, W), W).
+fbt:parameter_bounds(width, chosen_width(_, _), ctx(lo), ctx(hi)).
+fbt:context_quantity(width, chosen_width(X, _), lo, V, [lo(X, V)]).
+fbt:context_quantity(width, chosen_width(X, _), hi, V, [hi(X, V)]).
+fbt:item(a).
+fbt:lo(a, 20).
+fbt:hi(a, 60).
+fbt:same(A, B) :- grasper_qcalc:same(A, B).
+fbt:le(A, B) :- grasper_qcalc:le(A, B).
+
+fbt_reset_(Limit) :-
+    grasper_params:params_reset(fbt), plans_reset(fbt),
+    retractall(fbt:limit(_, _)), assertz(fbt:limit(a, Limit)),
+    grasper_params:post_preference(fbt, width, increasing, l_low,
+                                   chosen_width(a, _), origin(t, e, x), _).
+
+fbt_width_(W, Stored) :-
+    plan_goal(fbt, pick(a, W), Id, Stored),
+    plan_record(Id, _, pick(a, W), _, _, _).
+
+test(the_best_value_is_planned_when_it_passes, [setup(fbt_reset_(100))]) :-
+    fbt_width_(W, _), assertion(W =:= 60).
+
+test(a_fallback_value_is_planned_when_no_plan_has_the_best_one,
+     [setup(fbt_reset_(30))]) :-
+    fbt_width_(W1, S1), assertion(W1-S1 =@= 20-false),
+    fbt_width_(W2, S2), assertion(W2-S2 =@= 20-true),
+    assertion(\+ grasper_params:fallback).
+
+test(no_plan_when_the_fallbacks_fail_too, [setup(fbt_reset_(10)), fail]) :-
+    fbt_width_(_, _).
+
 :- end_tests(grasper_plan).
