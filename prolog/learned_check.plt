@@ -156,6 +156,14 @@ test("a number beyond 1e12 or not finite is refused") :-
     rule_with_body_([le(_, 1.0e12)], Ok),
     check_(Ok).
 
+test("the fallback test is accepted in a rule body, not in a plan's conditions") :-
+    rule_with_body_([grasper_params:fallback, le(_, 1.0)], Ok),
+    check_(Ok),
+    plan_with_conditions_([gripper(_), grasper_params:fallback], C),
+    refused_(C, learned_goal, _),
+    rule_with_body_([grasper_params:fallback(x)], C2),
+    refused_(C2, learned_goal, _).
+
 test("param/2 belongs in plan conditions, not in rule bodies") :-
     rule_with_body_([param(opening_width, chosen_opening_width(_, _, _, _, _, _, _, _, _, _))], C),
     refused_(C, learned_goal, _).
