@@ -2,7 +2,10 @@
 
 These are the *foreign predicates* of ``kb/domain.pl``: plain functions over plain
 data (vertex lists in mm, table frame, CCW; angles in degrees) so that janus can
-convert arguments and results without object references.  The Prolog side
+convert arguments and results.  The one exception is :class:`Shapes`: a scene's
+polygons, checked once when the scene is asserted (:func:`scene_shapes`), that Prolog
+holds as object references and passes where vertex lists would go, so a plan's many
+calls neither convert nor check them again.  The Prolog side
 declares, for each of them, which outputs are data-approximate and their
 qualitative influences; nothing here knows about qualitative reasoning.
 
@@ -21,6 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from functools import lru_cache
 from math import cos, pi, sin
 
@@ -42,12 +46,53 @@ __all__ = [
     "clear_shift",
     "face_protrusion",
     "polygon_problem",
+    "Shapes",
+    "scene_shapes",
 ]
 
 NO_NEIGHBOUR_MM = 1.0e6  # distance reported when no other object lies in the band (mm)
 _FAR_MM = 1.0e5  # half length of the band strip (mm); far beyond the workspace
 
 Vertices = Sequence[Sequence[float]]
+
+
+@dataclass(frozen=True, eq=False)
+class Shapes:
+    """Checked polygons of a scene (one object's, or all its neighbours'), passed from
+    Prolog as an object reference in place of vertex lists."""
+
+    polygons: tuple[Polygon, ...]
+
+
+def scene_shapes(objects: Sequence[Vertices]) -> list[list[Shapes]]:
+    """For each object of a scene, in order, ``[itself, the others]`` as :class:`Shapes`
+    (the others in the scene's order).
+
+    >>> sq = [(0, 0), (10, 0), (10, 10), (0, 10)]
+    >>> [[len(s.polygons) for s in pair] for pair in scene_shapes([sq, sq, sq])]
+    [[1, 2], [1, 2], [1, 2]]
+
+    Raises:
+        GeometryError: an object is not a valid simple polygon.
+    """
+    polys = [_polygon(v, f"scene_shapes: object {k + 1} of {len(objects)}") for k, v in enumerate(objects)]
+    return [[Shapes((p,)), Shapes(tuple(polys[:k] + polys[k + 1:]))] for k, p in enumerate(polys)]
+
+
+def _object(vertices: Vertices | Shapes, what: str) -> Polygon:
+    """The object's checked polygon: given as :class:`Shapes` of one, or as vertices."""
+    if isinstance(vertices, Shapes):
+        if len(vertices.polygons) != 1:
+            raise GeometryError(f"{what}: expected the shapes of one object, got {len(vertices.polygons)}")
+        return vertices.polygons[0]
+    return _polygon(vertices, what)
+
+
+def _others(others: Sequence[Vertices] | Shapes, what: str) -> Sequence[Polygon]:
+    """The neighbours' checked polygons: given as :class:`Shapes`, or as vertex lists."""
+    if isinstance(others, Shapes):
+        return others.polygons
+    return [_polygon(v, f"{what}: neighbour {k + 1} of {len(others)}") for k, v in enumerate(others)]
 
 
 def _to_grasp_frame(coords: npt.NDArray[np.float64], x: float, y: float, angle_deg: float) -> npt.NDArray[np.float64]:
@@ -226,19 +271,45 @@ def closest_distance(
     return round(best, 6)
 
 
-def _clipped_parts(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float, band_mm: float,
-                   du: float = 0.0, dv: float = 0.0) -> npt.NDArray[np.object_]:
-    """The polygons in the grasp frame of ``(x, y, angle_deg)`` moved by ``(-du, -dv)`` (the
-    frame's origin moved to ``(du, dv)``), clipped to the pad band; empty parts dropped."""
-    moved, clipped = _framed(polygons, x, y, angle_deg, band_mm)
-    if du or dv:
-        moved = shapely.transform(moved, lambda c: c - np.array([du, dv]))
-        clipped = shapely.intersection(moved, _band(band_mm))
+def _clipped_parts(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float,
+                   band_mm: float) -> npt.NDArray[np.object_]:
+    """The polygons in the grasp frame of ``(x, y, angle_deg)`` clipped to the pad band;
+    empty parts dropped."""
+    _, clipped = _framed(polygons, x, y, angle_deg, band_mm)
     return clipped[~shapely.is_empty(clipped)]
 
 
+_SPANS: dict[tuple[object, ...], tuple[Sequence[Polygon], npt.NDArray[np.float64]]] = {}
+
+
+def _band_spans(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float, band_mm: float,
+                dv: float) -> npt.NDArray[np.float64]:
+    """``(k, 2)``: the ``(min u, max u)`` in the grasp frame of ``(x, y, angle_deg)`` of each
+    polygon's part in the pad band moved to ``v = dv`` (the parts that are not empty).
+
+    Only polygons whose bounds reach the band are clipped; moving the pads along the
+    closing axis changes no part, only where it is measured from, so one entry serves
+    every offset.  Kept per polygons, frame and shift, as :func:`_framed` is."""
+    key = (tuple(id(p) for p in polygons), x, y, angle_deg, band_mm, dv)
+    hit = _SPANS.get(key)
+    if hit is None:
+        moved, clipped = _framed(polygons, x, y, angle_deg, band_mm)
+        if dv:
+            lo, hi = dv - band_mm / 2.0, dv + band_mm / 2.0
+            b = shapely.bounds(moved)
+            near = moved[(b[:, 3] >= lo) & (b[:, 1] <= hi)]
+            clipped = shapely.intersection(near, box(-_FAR_MM, lo, _FAR_MM, hi))
+        parts = clipped[~shapely.is_empty(clipped)]
+        spans = shapely.bounds(parts)[:, [0, 2]] if len(parts) else np.empty((0, 2))
+        if len(_SPANS) >= _FRAMES_MAX:
+            _SPANS.clear()
+        _SPANS[key] = (polygons, spans)
+        return spans
+    return hit[1]
+
+
 def neighbour_side(
-    others: Sequence[Vertices], x: float, y: float, angle_deg: float, band_mm: float
+    others: Sequence[Vertices] | Shapes, x: float, y: float, angle_deg: float, band_mm: float
 ) -> tuple[int, int]:
     """``(su, sv)``: on which side of the grasp point the nearest other object in the pad
     band lies, along the closing axis (``su``) and along the faces (``sv``), each +1 or -1
@@ -255,7 +326,7 @@ def neighbour_side(
     Raises:
         GeometryError: the input is not as the module doc says, or GEOS failed on it.
     """
-    polygons = [_polygon(v, f"neighbour_side: neighbour {k + 1} of {len(others)}") for k, v in enumerate(others)]
+    polygons = _others(others, "neighbour_side")
     x, y, angle_deg = _number("x", x), _number("y", y), _number("angle_deg", angle_deg)
     band_mm = _band_mm(band_mm)
     if not polygons:
@@ -276,8 +347,8 @@ def neighbour_side(
 
 
 def grasp_site(
-    vertices: Vertices, others: Sequence[Vertices], x: float, y: float, angle_deg: float,
-    band_mm: float, su: int, sv: int, shift_mm: float, offset_mm: float,
+    vertices: Vertices | Shapes, others: Sequence[Vertices] | Shapes, x: float, y: float,
+    angle_deg: float, band_mm: float, su: int, sv: int, shift_mm: float, offset_mm: float,
 ) -> tuple[float, float, float, float]:
     """Clearances of a grasp moved away from the nearest neighbour (:func:`neighbour_side`'s
     ``su``, ``sv``) by ``shift_mm`` along the faces and ``offset_mm`` along the closing axis.
@@ -301,8 +372,8 @@ def grasp_site(
     Raises:
         GeometryError: the input is not as the module doc says, or GEOS failed on it.
     """
-    poly = _polygon(vertices, "grasp_site: the object")
-    polygons = [_polygon(v, f"grasp_site: neighbour {k + 1} of {len(others)}") for k, v in enumerate(others)]
+    poly = _object(vertices, "grasp_site: the object")
+    polygons = _others(others, "grasp_site")
     x, y, angle_deg = _number("x", x), _number("y", y), _number("angle_deg", angle_deg)
     band_mm = _band_mm(band_mm)
     shift, offset = _number("shift_mm", shift_mm), _number("offset_mm", offset_mm)
@@ -310,18 +381,17 @@ def grasp_site(
         raise GeometryError(f"grasp_site: `su` and `sv` must be 1 or -1, got {su!r}, {sv!r}")
     du, dv = -su * offset, -sv * shift
     try:
-        body = _clipped_parts([poly], x, y, angle_deg, band_mm, du, dv)
-        parts = _clipped_parts(polygons, x, y, angle_deg, band_mm, du, dv) if polygons else []
-        spans = [p.bounds for p in parts]
+        body = _band_spans([poly], x, y, angle_deg, band_mm, dv) - du
+        spans = _band_spans(polygons, x, y, angle_deg, band_mm, dv) - du if polygons else np.empty((0, 2))
     except GEOSException as err:
         raise GeometryError(f"grasp_site: GEOS failed: {err}") from err
     if len(body):
-        minu, _, maxu, _ = body[0].bounds
+        minu, maxu = float(body[0, 0]), float(body[0, 1])
         plus, minus = max(0.0, maxu), max(0.0, -minu)
     else:
         plus = minus = 0.0
     gap_plus = gap_minus = NO_NEIGHBOUR_MM
-    for lo, _, hi, _ in spans:
+    for lo, hi in spans.tolist():
         if lo >= 0.0:
             gap_plus = min(gap_plus, lo)
         elif hi <= 0.0:
@@ -334,7 +404,7 @@ def grasp_site(
 
 
 def clear_shift(
-    others: Sequence[Vertices], x: float, y: float, angle_deg: float, band_mm: float,
+    others: Sequence[Vertices] | Shapes, x: float, y: float, angle_deg: float, band_mm: float,
     sv: int, margin_mm: float, max_shift_mm: float,
 ) -> float:
     """The shift along the faces, away from the nearest other object in the pad band
@@ -353,7 +423,7 @@ def clear_shift(
     Raises:
         GeometryError: the input is not as the module doc says, or GEOS failed on it.
     """
-    polygons = [_polygon(v, f"clear_shift: neighbour {k + 1} of {len(others)}") for k, v in enumerate(others)]
+    polygons = _others(others, "clear_shift")
     x, y, angle_deg = _number("x", x), _number("y", y), _number("angle_deg", angle_deg)
     band_mm = _band_mm(band_mm)
     margin, cap = _number("margin_mm", margin_mm), _number("max_shift_mm", max_shift_mm)
@@ -379,7 +449,7 @@ def clear_shift(
 
 
 def face_protrusion(
-    vertices: Vertices, faces: Vertices, x: float, y: float, angle_deg: float, band_mm: float
+    vertices: Vertices | Shapes, faces: Vertices, x: float, y: float, angle_deg: float, band_mm: float
 ) -> float:
     """How far (mm, >= 0) the object reaches beyond its grasped faces along the closing
     axis inside the pad band: its extent there past that of the faces' hull (the
@@ -396,7 +466,7 @@ def face_protrusion(
     Raises:
         GeometryError: the input is not as the module doc says, or GEOS failed on it.
     """
-    poly = _polygon(vertices, "face_protrusion: the object")
+    poly = _object(vertices, "face_protrusion: the object")
     ends = _points(faces, "face_protrusion: the faces")
     x, y, angle_deg = _number("x", x), _number("y", y), _number("angle_deg", angle_deg)
     band_mm = _band_mm(band_mm)

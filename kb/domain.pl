@@ -400,7 +400,7 @@ neighbour_side(O, X, Y, A, B, Su, Sv) :-
     scene_generation(N),
     (   side_memo_(N, O, X, Y, A, B, Su0, Sv0)
     ->  true
-    ;   other_polygons(O, Ps),
+    ;   object_shapes(O, _, Ps),
         py_call('grasper.geometry':neighbour_side(Ps, X, Y, A, B), Su0-Sv0),
         remember_(N, side_memo_(N, O, X, Y, A, B, Su0, Sv0))
     ),
@@ -417,7 +417,7 @@ face_protrusion(O, F1, F2, X, Y, A, B, P) :-
     scene_generation(N),
     (   protrusion_memo_(N, O, F1, F2, X, Y, A, B, P0)
     ->  true
-    ;   object_polygon(O, Vs),
+    ;   object_shapes(O, Vs, _),
         face(O, F1, X1, Y1, X2, Y2),
         face(O, F2, X3, Y3, X4, Y4),
         py_call('grasper.geometry':face_protrusion(Vs, [[X1, Y1], [X2, Y2], [X3, Y3], [X4, Y4]],
@@ -445,8 +445,7 @@ site_(O, X, Y, A, B, Su, Sv, S, Off, Near, Far, NG, FG) :-
     scene_generation(N),
     (   site_memo_(N, O, X, Y, A, B, Su, Sv, S, Off, Near0, Far0, NG0, FG0)
     ->  true
-    ;   object_polygon(O, Vs),
-        other_polygons(O, Ps),
+    ;   object_shapes(O, Vs, Ps),
         py_call('grasper.geometry':grasp_site(Vs, Ps, X, Y, A, B, Su, Sv, S, Off),
                 -(Near0, Far0, NG0, FG0)),
         remember_(N, site_memo_(N, O, X, Y, A, B, Su, Sv, S, Off, Near0, Far0, NG0, FG0))
@@ -478,7 +477,7 @@ neighbour_clear_shift(O, X, Y, A, B, Sv, Margin, MaxS, V) :-
     scene_generation(N),
     (   clear_memo_(N, O, X, Y, A, B, Sv, Margin, MaxS, V0)
     ->  true
-    ;   other_polygons(O, Ps),
+    ;   object_shapes(O, _, Ps),
         py_call('grasper.geometry':clear_shift(Ps, X, Y, A, B, Sv, Margin, MaxS), V0),
         remember_(N, clear_memo_(N, O, X, Y, A, B, Sv, Margin, MaxS, V0))
     ),

@@ -15,6 +15,7 @@
             % Derived views
             object_polygon/2,           % +Object, -Vertices
             other_polygons/2,           % +Object, -ListOfVertices
+            object_shapes/3,            % +Object, -Shape, -OtherShapes
             scene_generation/1          % -N
           ]).
 :- use_module(library(error),
@@ -33,6 +34,7 @@
     max_gripper_opening/2,              % Gripper, MaxOpeningMM
     finger_parallel_width/2,            % Gripper, PadWidthMM
     gripper_perp_width/2,               % Gripper, PadThicknessMM
+    shapes_/3,                          % Object, Shape, OtherShapes (Python references)
     generation_/1.                      % N: bumped on every scene change
 
 /** <module> Scene facts: the planner's model of the initial situation
@@ -86,8 +88,12 @@ scene_assert(Objects, Target, Gripper) :-
     must_be(atom, Target),
     (   memberchk(Target-_, Specs) -> true ; existence_error(object, Target) ),
     gripper_spec_(Gripper, GSpec),
+    findall(Pts, member(_-Pts, Specs), AllPts),
+    py_call('grasper.geometry':scene_shapes(AllPts), Shapes),
     scene_clear,
     maplist(assert_object_, Specs),
+    forall(nth1(I, Specs, Name-_),
+           ( nth1(I, Shapes, [Self, Others]), assertz(shapes_(Name, Self, Others)) )),
     assertz(target(Target)),
     assert_gripper_(GSpec).
 
@@ -102,6 +108,7 @@ scene_clear :-
     retractall(max_gripper_opening(_, _)),
     retractall(finger_parallel_width(_, _)),
     retractall(gripper_perp_width(_, _)),
+    retractall(shapes_(_, _, _)),
     retract(generation_(N)), N1 is N + 1, assertz(generation_(N1)).
 
 %!  scene_generation(-N:integer) is det.
@@ -117,6 +124,17 @@ scene_generation(N) :- generation_(N).
 object_polygon(O, Vs) :-
     object(O),
     findall([X, Y], vertex(O, _, X, Y), Vs).
+
+%!  object_shapes(+Object, -Shape, -OtherShapes) is semidet.
+%
+%   Shape and OtherShapes are Python references (grasper.geometry:Shapes)
+%   to Object's polygon and to those of every other object, checked once
+%   when the scene was asserted: the geometry foreign predicates take them
+%   in place of object_polygon/2's and other_polygons/2's vertex lists,
+%   so a plan's calls neither convert nor check the polygons again.
+
+object_shapes(O, S, Os) :-
+    shapes_(O, S, Os).
 
 %!  other_polygons(+Object, -Polygons:list) is det.
 %

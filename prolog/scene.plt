@@ -4,6 +4,7 @@
 :- use_module(grasper).
 :- use_module(scene).
 :- use_module(library(plunit)).
+:- use_module(library(janus), [py_call/2]).
 
 :- begin_tests(grasper_scene).
 
@@ -23,6 +24,20 @@ test(facts_follow_the_schema, [setup(good_)]) :-
     assertion(gripper_perp_width(g, 8.0)),
     other_polygons(o1, Ps), assertion(Ps == [[[100.0, 0.0], [120.0, 0.0], [110.0, 15.0]]]).
 
+test(object_shapes_stand_for_the_polygons, [setup(good_)]) :-
+    object_shapes(o1, S1, O1),
+    object_shapes(o2, S2, _),
+    object_polygon(o2, Vs2),
+    % o1's neighbours are o2 alone: its shapes and o2's vertices give one answer
+    py_call('grasper.geometry':neighbour_side(O1, 20, 10, 0, 20), A),
+    py_call('grasper.geometry':neighbour_side([Vs2], 20, 10, 0, 20), B),
+    assertion(A == B),
+    py_call(S1:polygons, P1), py_call(S2:polygons, P2),
+    assertion(P1 \== P2),
+    good_,
+    object_shapes(o1, S1b, _),
+    assertion(S1b \== S1).                 % a new scene, new references
+
 test(scene_generation_changes_with_the_scene, [setup(good_)]) :-
     scene_generation(N0), good_, scene_generation(N1),
     assertion(N1 > N0).
@@ -36,7 +51,9 @@ bad_(Objs, Target, Gripper, Expected) :-
     assertion(subsumes_term(Expected, E)),
     assertion(target(o1)), assertion(object(o2)),       % old scene intact
     assertion(\+ object(o3)),
-    assertion(vertex(o1, 2, 40.0, 0.0)).
+    assertion(vertex(o1, 2, 40.0, 0.0)),
+    assertion(( object_shapes(o1, _, _), object_shapes(o2, _, _) )),
+    assertion(\+ object_shapes(o3, _, _)).
 
 test(too_few_vertices) :-
     bad_([object(o1, [[0, 0], [1, 0]])], o1, gripper(g, 1, 90, 20, 8),

@@ -74,3 +74,62 @@ def test_integer_arguments_as_prolog_may_send_them() -> None:
     square = [(310, -10), (350, -10), (350, 10), (310, 10)]
     assert geometry.min_span(square, 330, 0, 0, 20) == min_span_ref(square, 330, 0, 0, 20) == (20.0, 20.0)
     assert geometry.closest_distance([square], 290, 0, 0, 20) == closest_distance_ref([square], 290, 0, 0, 20)
+
+
+def grasp_site_ref(vertices, others, x, y, angle_deg, band_mm, su, sv, shift, offset):  # type: ignore[no-untyped-def]
+    """grasp_site by its definition: each polygon moved so the pads' centre is the origin,
+    clipped to the band one by one."""
+    du, dv = -su * offset, -sv * shift
+
+    def span(vs):  # type: ignore[no-untyped-def]
+        part = affinity.translate(_in_grasp_frame_ref(vs, x, y, angle_deg), -du, -dv).intersection(_band_ref(band_mm))
+        return None if part.is_empty else (part.bounds[0], part.bounds[2])
+
+    body = span(vertices)
+    plus, minus = (max(0.0, body[1]), max(0.0, -body[0])) if body else (0.0, 0.0)
+    gap_plus = gap_minus = geometry.NO_NEIGHBOUR_MM
+    for lo, hi in filter(None, map(span, others)):
+        if lo >= 0.0:
+            gap_plus = min(gap_plus, lo)
+        elif hi <= 0.0:
+            gap_minus = min(gap_minus, -hi)
+        else:
+            gap_plus = gap_minus = 0.0
+    near, far = (plus, minus) if su == 1 else (minus, plus)
+    ng, fg = (gap_plus, gap_minus) if su == 1 else (gap_minus, gap_plus)
+    return tuple(round(v, 6) for v in (near, far, ng, fg))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_grasp_site_equals_its_per_polygon_form_with_vertices_or_scene_shapes(seed: int) -> None:
+    rng = np.random.default_rng(100 + seed)
+    for _ in range(40):
+        scene = [_blob(rng, 330.0, 0.0)] + [_blob(rng, 330.0 + rng.uniform(-60, 60), rng.uniform(-60, 60))
+                                            for _ in range(int(rng.integers(0, 7)))]
+        target, others = scene[0], scene[1:]
+        self_shape, other_shapes = geometry.scene_shapes(scene)[0]
+        x, y = 330.0 + rng.uniform(-10, 10), rng.uniform(-10, 10)
+        angle = float(rng.choice([0.0, 90.0, rng.uniform(-180, 180)]))
+        band = float(rng.choice([20.0, rng.uniform(2, 30)]))
+        for _ in range(3):
+            su, sv = int(rng.choice([1, -1])), int(rng.choice([1, -1]))
+            shift, offset = float(rng.choice([0.0, rng.uniform(0, 15)])), float(rng.choice([0.0, rng.uniform(0, 6)]))
+            ref = grasp_site_ref(target, others, x, y, angle, band, su, sv, shift, offset)
+            got = geometry.grasp_site(target, others, x, y, angle, band, su, sv, shift, offset)
+            by_shapes = geometry.grasp_site(self_shape, other_shapes, x, y, angle, band, su, sv, shift, offset)
+            assert got == by_shapes
+            assert got == pytest.approx(ref, abs=2e-6)
+
+
+def test_scene_shapes_are_checked_and_stand_for_their_vertices() -> None:
+    square = [(310, -10), (350, -10), (350, 10), (310, 10)]
+    near = [(355, -5), (365, -5), (365, 5), (355, 5)]
+    far = [(280, 30), (300, 30), (300, 40), (280, 40)]
+    (sq, sq_others), (nb, nb_others), _ = geometry.scene_shapes([square, near, far])
+    assert geometry.neighbour_side(sq_others, 330, 0, 0, 20) == geometry.neighbour_side([near, far], 330, 0, 0, 20)
+    assert geometry.clear_shift(sq_others, 330, 0, 0, 20, 1, 3, 20) == geometry.clear_shift([near, far], 330, 0, 0, 20, 1, 3, 20)
+    assert geometry.face_protrusion(nb, near, 360, 0, 0, 20) == 0.0
+    with pytest.raises(geometry.GeometryError, match="expected the shapes of one object, got 2"):
+        geometry.grasp_site(nb_others, sq, 330, 0, 0, 20, 1, 1, 0, 0)
+    with pytest.raises(geometry.GeometryError, match="scene_shapes: object 2 of 2 is not a simple polygon"):
+        geometry.scene_shapes([square, [(0, 0), (10, 10), (10, 0), (0, 10)]])
