@@ -4,6 +4,7 @@
             regenerate_rules/2,         % +Theory, +Param
             fallback/0,
             with_fallbacks/1,           % :Goal
+            best_first/1,               % :Goal
             has_fallbacks/1,            % +Theory
             distinct_values/4,          % +Theory, +Param, +Goal, :Call
             % Preferences
@@ -38,7 +39,7 @@
 :- use_module(library(pairs), [pairs_values/2]).
 :- use_module(library(solution_sequences), [distinct/2]).
 
-:- meta_predicate with_fallbacks(0), distinct_values(+, +, +, 0).
+:- meta_predicate with_fallbacks(0), best_first(0), distinct_values(+, +, +, 0).
 
 :- dynamic
     rule_/6,                % Theory, Param, Id, Head, Body, ValueExpr
@@ -120,8 +121,9 @@ best first (ties in order along the dimension), each starting with
 fallback/0.  A preference is not a rule: where no plan has every continuous
 parameter at its best value (the best shift moves the pads onto a limb the
 theory rules out, say), the planner tries again with the fallbacks enabled
-(with_fallbacks/1, grasper_plan:plan_goal/5) rather than refuse a scene it
-could grasp with a value it likes less.  A value a fallback gives that an
+(best_first/1, grasper_plan:plan_goal/5) rather than refuse a scene it
+could grasp with a value it likes less; only if the first search reached a
+fallback rule, since one that never did would only repeat itself.  A value a fallback gives that an
 earlier rule of the same goal gave already is skipped (distinct_values/4).
 The first pass never sees a fallback, so wherever it finds a plan, that is
 the plan the preferences alone choose.
@@ -167,8 +169,17 @@ parameter_rule(T, P, Id, H, B, V) :-
 %   parameter (the breakpoints of its quality function outside the maximal
 %   region, see the module doc) start with it, so a planner tries them
 %   only after no plan has every continuous parameter at its best value.
+%   Outside with_fallbacks/1 it fails, noting that a fallback was asked
+%   for (best_first/1).
 
-fallback :- nb_current(grasper_fallback_pass, true).
+fallback :-
+    (   fallback_pass_
+    ->  true
+    ;   nb_setval(grasper_fallback_asked, true),
+        fail
+    ).
+
+fallback_pass_ :- nb_current(grasper_fallback_pass, true).
 
 %!  with_fallbacks(:Goal) is semidet.
 %
@@ -179,6 +190,22 @@ with_fallbacks(G) :-
                        once(G),
                        nb_setval(grasper_fallback_pass, false)).
 
+%!  best_first(:Goal) is semidet.
+%
+%   Call Goal once with the continuous parameters at their best values;
+%   if that fails and the search asked for a fallback rule on the way
+%   (fallback/0 failed), call Goal once more with_fallbacks/1.  A search
+%   that never reached a parameter with fallbacks would only repeat
+%   itself, so a scene refused before any is refused after one pass.
+
+best_first(G) :-
+    nb_setval(grasper_fallback_asked, false),
+    (   once(G)
+    ->  true
+    ;   nb_current(grasper_fallback_asked, true),
+        with_fallbacks(G)
+    ).
+
 %!  distinct_values(+Theory, +Param, +Goal, :Call) is nondet.
 %
 %   Call (which proves Param's goal Goal by its rules), skipping a value of
@@ -187,7 +214,7 @@ with_fallbacks(G) :-
 %   context would only repeat the search below it.
 
 distinct_values(T, P, G, Call) :-
-    (   fallback,
+    (   fallback_pass_,
         T:parameter(P, continuous, G0, Q),
         G0 = G
     ->  distinct(K, ( call(Call), K is round(Q * 1.0e6) ))

@@ -74,8 +74,8 @@ max_plans_(200).            % plan records kept in memory
 %
 %   Plan Goal: by the stored plans if one applies, else by a full EBG
 %   proof (whose generalization is then stored).  If that finds no plan
-%   and some continuous parameter has fallback rules, it is done again with
-%   them enabled (grasper_params:with_fallbacks/1).  Fails if Goal has no
+%   and the search reached a continuous parameter's fallback rules, it is
+%   done again with them enabled (grasper_params:best_first/1).  Fails if Goal has no
 %   proof (decided by the stored plans alone when they cover the theory's
 %   alternatives for the scene, see grasper_gplan).
 
@@ -92,12 +92,8 @@ plan_goal(T, Goal, PlanId, FromStored) :-
 plan_goal(T, Goal, Options, PlanId, FromStored) :-
     option(stored(UseStored), Options, true),
     must_be(boolean, UseStored),
-    (   plan_pass_(T, Goal, UseStored, SId, View, Proof, FromStored)
-    ->  true
-    ;   grasper_params:has_fallbacks(T),
-        grasper_params:with_fallbacks(
-            grasper_plan:plan_pass_(T, Goal, UseStored, SId, View, Proof, FromStored))
-    ),
+    grasper_params:best_first(
+        grasper_plan:plan_pass_(T, Goal, UseStored, SId, View, Proof, FromStored)),
     flag(grasper_plan_id, N, N + 1),
     N1 is N + 1,
     format(atom(PlanId), 'plan_~d', [N1]),

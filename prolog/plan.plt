@@ -86,14 +86,15 @@ test(no_grasp_when_the_piece_is_too_wide, [setup(too_wide_scene_), fail]) :-
 % --- a theory with one continuous parameter whose best value may fail a
 % later test: the second pass tries its fallback values -------------------
 :- dynamic fbt:lo/2, fbt:hi/2, fbt:limit/2.
-fbt:rule(pick, pick(X, W), [item(X), chosen_width(X, W), limit(X, L), le(W, L)]).
-fbt:operational(G) :- functor(G, N, A), memberchk(N/A, [item/1, lo/2, hi/2, limit/2]), !.
+fbt:rule(pick, pick(X, W), [seen(X), item(X), chosen_width(X, W), limit(X, L), le(W, L)]).
+fbt:operational(G) :- functor(G, N, A), memberchk(N/A, [seen/1, item/1, lo/2, hi/2, limit/2]), !.
 fbt:operational(G) :- grasper_qcalc:calculation_goal(G), !.
 fbt:operational(G) :- grasper_qcalc:test_goal(G).
 fbt:parameter(width, continuous, chosen_width(_X, W), W).
 fbt:parameter_bounds(width, chosen_width(_, _), ctx(lo), ctx(hi)).
 fbt:context_quantity(width, chosen_width(X, _), lo, V, [lo(X, V)]).
 fbt:context_quantity(width, chosen_width(X, _), hi, V, [hi(X, V)]).
+fbt:seen(_) :- flag(fbt_seen, N, N + 1).   % counts the searches
 fbt:item(a).
 fbt:lo(a, 20).
 fbt:hi(a, 60).
@@ -121,5 +122,16 @@ test(a_fallback_value_is_planned_when_no_plan_has_the_best_one,
 
 test(no_plan_when_the_fallbacks_fail_too, [setup(fbt_reset_(10)), fail]) :-
     fbt_width_(_, _).
+
+test(a_search_that_asked_for_no_fallback_is_not_repeated, [setup(fbt_reset_(10))]) :-
+    searches_(plan_goal(fbt, pick(b, _), _, _), Refused),       % no item b
+    assertion(Refused == 1),
+    searches_(plan_goal(fbt, pick(a, _), _, _), Fallen),        % both passes fail
+    assertion(Fallen == 2).
+
+searches_(G, N) :-
+    flag(fbt_seen, _, 0),
+    assertion(\+ G),
+    flag(fbt_seen, N, N).
 
 :- end_tests(grasper_plan).
