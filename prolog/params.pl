@@ -123,8 +123,9 @@ parameter at its best value (the best shift moves the pads onto a limb the
 theory rules out, say), the planner tries again with the fallbacks enabled
 (best_first/1, grasper_plan:plan_goal/5) rather than refuse a scene it
 could grasp with a value it likes less; only if the first search reached a
-fallback rule, since one that never did would only repeat itself.  A value a fallback gives that an
-earlier rule of the same goal gave already is skipped (distinct_values/4).
+fallback rule, since one that never did would only repeat itself.  A value
+a fallback gives that an earlier rule of the same goal gave already is
+skipped (distinct_values/4).
 The first pass never sees a fallback, so wherever it finds a plan, that is
 the plan the preferences alone choose.
 

@@ -75,9 +75,9 @@ max_plans_(200).            % plan records kept in memory
 %   Plan Goal: by the stored plans if one applies, else by a full EBG
 %   proof (whose generalization is then stored).  If that finds no plan
 %   and the search reached a continuous parameter's fallback rules, it is
-%   done again with them enabled (grasper_params:best_first/1).  Fails if Goal has no
-%   proof (decided by the stored plans alone when they cover the theory's
-%   alternatives for the scene, see grasper_gplan).
+%   done again with them enabled (grasper_params:best_first/1).  Fails if
+%   Goal has no proof (decided by the stored plans alone when they cover
+%   the theory's alternatives for the scene, see grasper_gplan).
 
 plan_goal(T, Goal, PlanId, FromStored) :-
     plan_goal(T, Goal, [], PlanId, FromStored).

@@ -92,8 +92,7 @@ scene_assert(Objects, Target, Gripper) :-
     py_call('grasper.geometry':scene_shapes(AllPts), Shapes),
     scene_clear,
     maplist(assert_object_, Specs),
-    forall(nth1(I, Specs, Name-_),
-           ( nth1(I, Shapes, [Self, Others]), assertz(shapes_(Name, Self, Others)) )),
+    maplist(assert_shapes_, Specs, Shapes),
     assertz(target(Target)),
     assert_gripper_(GSpec).
 
@@ -189,6 +188,9 @@ assert_object_(Name-Pts) :-
     length(Pts, N),
     forall(nth1(I, Pts, [X, Y]), assertz(vertex(Name, I, X, Y))),
     forall(numlist(1, N, Is), assert_face_(Name, N, Pts, Is)).
+
+assert_shapes_(Name-_, [Self, Others]) :-
+    assertz(shapes_(Name, Self, Others)).
 
 assert_face_(Name, N, Pts, Is) :-
     forall(member(I, Is),
