@@ -18,7 +18,7 @@
     trie_/3,            % Theory, Goal, Result        (the compiled plans of Goal)
     trie_plans_/3,      % Theory, Name/Arity, PlanIds
     param_code_/4,      % Theory, Param, Goal, Proof  (the current parameter rules)
-    param_version_/3,   % Theory, Param, Rules        (what param_code_ was made from)
+    param_version_/3,   % Theory, Param, Stamp        (the rules param_code_ was made from)
     compiled_/3.        % Theory, Name, Arity         (theory predicates compiled)
 
 /** <module> Generalized plans compiled to Prolog clauses
@@ -315,15 +315,15 @@ refresh_params_(T) :-
     forall(T:parameter(P, _, _, _), refresh_param_(T, P)).
 
 refresh_param_(T, P) :-
-    findall(r(Id, H, B, V), grasper_params:parameter_rule(T, P, Id, H, B, V), Rules),
-    (   param_version_(T, P, Rules0), Rules0 =@= Rules
+    grasper_params:rules_stamp(T, P, Stamp),
+    (   param_version_(T, P, Stamp)
     ->  true
     ;   retractall(param_code_(T, P, _, _)),
         retractall(param_version_(T, P, _)),
-        forall(member(r(Id, H, B, V), Rules),
+        forall(grasper_params:parameter_rule(T, P, Id, H, B, V),
                ( body_code_(T, free, B, Ps, [], [], _, Code),
                  assert_code_((param_code_(T, P, H, pnode(P, Id, V, H, Ps)) :- Code)) )),
-        assertz(param_version_(T, P, Rules))
+        assertz(param_version_(T, P, Stamp))
     ).
 
                  /*******************************

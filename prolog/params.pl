@@ -1,6 +1,7 @@
 :- module(grasper_params,
           [ % Parameter rules
             parameter_rule/6,           % +Theory, ?Param, ?Id, ?Head, ?Body, ?Value
+            rules_stamp/3,              % +Theory, +Param, -Stamp
             regenerate_rules/2,         % +Theory, +Param
             fallback/0,
             with_fallbacks/1,           % :Goal
@@ -46,7 +47,8 @@
     pref_/6,                % Theory, Param, Id, Relation, FailExpr, Origin
     order_/3,               % Theory, Param, Ids (ordered along the dimension)
     where_/4,               % Theory, Param, Id, Where (the context it holds in)
-    generation_/3.          % Theory, Param, N (rule generation counter)
+    generation_/3,          % Theory, Param, N (rule generation counter)
+    stamp_/3.               % Theory, Param, Stamp (names the current rule set)
 
 /** <module> Plan parameters: preferences, quality functions, parameter rules
 
@@ -164,6 +166,22 @@ parameter_rule(T, P, Id, H, B, V) :-
     (   rule_(T, P, _, _, _, _) -> true ; regenerate_rules(T, P) ),
     rule_(T, P, Id, H, B, V).
 
+%!  rules_stamp(+Theory, +Param, -Stamp:atom) is det.
+%
+%   Stamp names Param's current rule set (the variant_sha1/2 of its rules,
+%   made once after each change): equal stamps, equal rules up to
+%   variables.  A caller that compiled the rules can tell in one lookup
+%   whether they are still the ones it compiled.
+
+rules_stamp(T, P, S) :-
+    (   rule_(T, P, _, _, _, _) -> true ; regenerate_rules(T, P) ),
+    (   stamp_(T, P, S0)
+    ->  S = S0
+    ;   findall(r(Id, H, B, V), rule_(T, P, Id, H, B, V), Rules),
+        variant_sha1(Rules, S),
+        assertz(stamp_(T, P, S))
+    ).
+
 %!  fallback is semidet.
 %
 %   True only inside with_fallbacks/1.  The fallback rules of a continuous
@@ -241,6 +259,7 @@ has_fallbacks(T) :-
 regenerate_rules(T, P) :-
     declared_(T, P, Kind, Head, Q),
     retractall(rule_(T, P, _, _, _, _)),
+    retractall(stamp_(T, P, _)),
     next_generation_(T, P, Gen),
     (   where_(T, P, _, _), room_bound(T, P, RB)
     ->  findall(R, ( member(Rel, [=<, >]),
@@ -873,6 +892,7 @@ score_(Pieces, Q-C, NegS-(Q-C)) :-
 
 params_reset(T) :-
     retractall(rule_(T, _, _, _, _, _)),
+    retractall(stamp_(T, _, _)),
     retractall(pref_(T, _, _, _, _, _)),
     retractall(where_(T, _, _, _)),
     retractall(order_(T, _, _)),

@@ -79,6 +79,17 @@ test(the_other_breakpoints_are_fallbacks_tried_only_in_the_second_pass,
     assertion(Ws2 == [60]),
     assertion(\+ fallback).
 
+test(the_rules_stamp_changes_with_the_rules_and_only_with_them, [setup(reset_)]) :-
+    rules_stamp(pt, width, S0),
+    rules_stamp(pt, width, S0b),
+    assertion(S0 == S0b),
+    post_(increasing, l_low),
+    rules_stamp(pt, width, S1),
+    assertion(S1 \== S0),
+    params_reset(pt),                  % the initial rules again: the initial stamp
+    rules_stamp(pt, width, S2),
+    assertion(S2 == S0).
+
 test(a_flat_quality_has_no_fallbacks, [setup(reset_)]) :-
     assertion(\+ has_fallbacks(pt)).
 
