@@ -565,10 +565,10 @@ def polygon_problem(vertices: Vertices) -> str:
     'a polygon needs 3 or more vertices, got 2'
     """
     try:
-        poly = Polygon(_points(vertices, "polygon_problem"))
+        poly, invalid = _validated(tuple(_points(vertices, "polygon_problem")))
     except GeometryError as err:
         return str(err).removeprefix("polygon_problem: ")
-    if not poly.is_valid:
+    if invalid:
         return "self-intersecting"
     if poly.area <= 0.0:
         return "zero area"

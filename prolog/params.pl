@@ -6,7 +6,6 @@
             fallback/0,
             with_fallbacks/1,           % :Goal
             best_first/1,               % :Goal
-            has_fallbacks/1,            % +Theory
             distinct_values/4,          % +Theory, +Param, +Goal, :Call
             % Preferences
             post_preference/7,          % +Theory, +Param, +Relation, +FailPoint, +Context, +Origin, -Id
@@ -239,15 +238,6 @@ distinct_values(T, P, G, Call) :-
     ->  distinct(K, ( call(Call), K is round(Q * 1.0e6) ))
     ;   call(Call)
     ).
-
-%!  has_fallbacks(+Theory) is semidet.
-%
-%   Some parameter of Theory has a fallback rule now.
-
-has_fallbacks(T) :-
-    T:parameter(P, continuous, _, _),
-    (   rule_(T, P, _, _, _, _) -> true ; regenerate_rules(T, P) ),
-    rule_(T, P, _, _, [M|_], _), M == grasper_params:fallback, !.
 
 %!  regenerate_rules(+Theory, +Param) is det.
 %

@@ -47,6 +47,10 @@ choose_all_(W) :-
     maplist(grasper_ebg:holds(pt), B),
     W is W0.
 
+% Some parameter of T has a rule that starts with fallback/0.
+has_fallback_rule_(T) :-
+    parameter_rule(T, _, _, _, [M|_], _), M == grasper_params:fallback, !.
+
 post_(R, FP) :- post_preference(pt, width, R, FP, chosen_width(c, _), origin(t, e, x), _).
 
 
@@ -72,7 +76,7 @@ test(the_other_breakpoints_are_fallbacks_tried_only_in_the_second_pass,
     findall(V-Fb, ( parameter_rule(pt, width, _, _, B, V),
                     ( B = [M|_], M == grasper_params:fallback -> Fb = yes ; Fb = no ) ), Rs),
     assertion(Rs == [mid(l_low, l_high)-no, l_low-yes, l_high-yes]),
-    assertion(has_fallbacks(pt)),
+    assertion(has_fallback_rule_(pt)),
     findall(W, choose_all_(W), Ws1),
     assertion(Ws1 == [40]),
     findall(W, with_fallbacks(( choose_all_(W), W > 50 )), Ws2),
@@ -91,7 +95,7 @@ test(the_rules_stamp_changes_with_the_rules_and_only_with_them, [setup(reset_)])
     assertion(S2 == S0).
 
 test(a_flat_quality_has_no_fallbacks, [setup(reset_)]) :-
-    assertion(\+ has_fallbacks(pt)).
+    assertion(\+ has_fallback_rule_(pt)).
 
 test(shared_bound_is_the_midpoint_of_the_two_failure_points, [setup(reset_)]) :-
     post_(increasing, l_low),
