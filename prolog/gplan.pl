@@ -409,14 +409,27 @@ all_code_(T, all(Gen, G), _, U,
 
 % A Module:Goal leaf whose argument is a theory goal the meta-interpreter
 % proves (a discrete parameter's candidates) gets that goal compiled.
+% A best_of/6's room goals (theory goals too) are compiled the same way.
 meta_goal_(T, grasper_params:best_of(T0, P, Q, Cand, Pieces),
            grasper_params:best_of(T0, P, Q, Call, Pieces)) :- !,
+    candidate_call_(T, Cand, Call).
+meta_goal_(T, grasper_params:best_of(T0, P, Q, Cand, Pieces, room(Of, Thr, Goals, R)),
+           grasper_params:best_of(T0, P, Q, Call, Pieces, room(Of, Thr, Calls, R))) :- !,
+    candidate_call_(T, Cand, Call),
+    maplist(room_goal_call_(T), Goals, Calls).
+meta_goal_(_, G, G).
+
+candidate_call_(T, Cand, Call) :-
     (   goal_kind_(T, Cand, rule)
     ->  rule_call_(T, Cand, _, Call)
     ;   compiled_goal(T, Cand, Call0, _),
         Call = grasper_gplan:call_compiled_(Call0)
     ).
-meta_goal_(_, G, G).
+
+% A room goal runs after its candidate is chosen, so its unifications are
+% made at run time (branch mode), like an all/2 body's.
+room_goal_call_(T, G, grasper_gplan:call_compiled_(Code)) :-
+    goal_code_(T, branch, G, _, [], [], _, Code).
 
 call_compiled_(Call) :- call(Call).
 

@@ -47,7 +47,8 @@
     order_/3,               % Theory, Param, Ids (ordered along the dimension)
     where_/4,               % Theory, Param, Id, Where (the context it holds in)
     generation_/3,          % Theory, Param, N (rule generation counter)
-    stamp_/3.               % Theory, Param, Stamp (names the current rule set)
+    stamp_/3,               % Theory, Param, Stamp (names the current rule set)
+    choice_memo_/3.         % Scope, Key, Value (best_first/1's choice memo)
 
 /** <module> Plan parameters: preferences, quality functions, parameter rules
 
@@ -215,14 +216,29 @@ with_fallbacks(G) :-
 %   (fallback/0 failed), call Goal once more with_fallbacks/1.  A search
 %   that never reached a parameter with fallbacks would only repeat
 %   itself, so a scene refused before any is refused after one pass.
+%
+%   Both passes share one *choice memo*: a discrete parameter's ranked
+%   candidates and their rooms (best_of/5, best_of/6) are computed once per
+%   call, for the scene does not change within it.
 
 best_first(G) :-
+    flag(grasper_choice_scope, S, S + 1),
+    (   nb_current(grasper_choice_scope, S0) -> true ; S0 = none ),
+    setup_call_cleanup(nb_setval(grasper_choice_scope, S),
+                       best_first_(G),
+                       ( nb_setval(grasper_choice_scope, S0),
+                         retractall(choice_memo_(S, _, _)) )).
+
+best_first_(G) :-
     nb_setval(grasper_fallback_asked, false),
     (   once(G)
     ->  true
     ;   nb_current(grasper_fallback_asked, true),
         with_fallbacks(G)
     ).
+
+% memo_scope_(-S): the choice memo of the best_first/1 call running now.
+memo_scope_(S) :- nb_current(grasper_choice_scope, S), S \== none.
 
 %!  distinct_values(+Theory, +Param, +Goal, :Call) is nondet.
 %
@@ -808,12 +824,30 @@ piece_value_([X1-F1, X2-F2|T], X, Q) :-
 %   Candidate to them best first (ties keep enumeration order).
 
 best_of(T, _P, Q, Cand, Pieces) :-
-    ranked_(T, Q, Cand, Pieces, Sorted),
+    ranked_(T, Q, Cand, Pieces, _, Sorted),
     member(_-(Q-Cand), Sorted).
 
-% ranked_(T, Q, Cand, Pieces, Sorted): the solutions Q-Cand of Cand as
-% NegQuality-(Q-Cand), best first (ties in enumeration order).
-ranked_(T, Q, Cand, Pieces, Sorted) :-
+% ranked_(T, Q, Cand, Extra, -Key, Sorted): the solutions Q-Cand of Cand as
+% NegQuality-(Q-Cand) of the quality function Pieces, best first (ties in
+% enumeration order); Key names the call (Extra holds the rest of it) in
+% the choice memo.
+ranked_(T, Q, Cand, Pieces, Key, Sorted) :-
+    ranked_(T, Q, Cand, Pieces, Pieces, Key, Sorted).
+
+ranked_(T, Q, Cand, Pieces, Extra, Key, Sorted) :-
+    (   memo_scope_(S)
+    ->  variant_sha1(Q-Cand-Extra, Key),
+        (   choice_memo_(S, Key, ranked(Sorted0))
+        ->  true
+        ;   ranking_(T, Q, Cand, Pieces, Sorted0),
+            assertz(choice_memo_(S, Key, ranked(Sorted0)))
+        )
+    ;   Key = none,
+        ranking_(T, Q, Cand, Pieces, Sorted0)
+    ),
+    Sorted = Sorted0.
+
+ranking_(T, Q, Cand, Pieces, Sorted) :-
     findall(Q-Cand, grasper_ebg:prove(T, Cand, _), Sols),
     maplist(score_(Pieces), Sols, Scored),
     keysort(Scored, Sorted).
@@ -826,26 +860,37 @@ ranked_(T, Q, Cand, Pieces, Sorted) :-
 %   best first), those where the room cannot be computed last.
 
 best_of(T, _P, Q, Cand, Pieces, room(_, Thr, Goals, R)) :-
-    ranked_(T, Q, Cand, Pieces, Sorted),
-    (   member(_-(Q-Cand), Sorted), roomy_(T, Goals, R, Thr)
+    ranked_(T, Q, Cand, Pieces, Pieces-Thr-Goals-R, Key, Sorted),
+    (   nth1(I, Sorted, _-(Q-Cand)), room_at_(T, Key, I, Q-Cand, Q-Cand, Goals, R, Room), Room > Thr
     ;   % reached only when no roomy candidate gives a plan: the rooms of all
-        findall(Room-QC, ( member(_-QC, Sorted), room_at_(T, QC, Q-Cand, Goals, R, Room) ), Rooms),
-        findall(Key-QC, ( member(Room-QC, Rooms), Room =< Thr, Key is -Room ), Tight0),
+        findall(Room-QC, ( nth1(I, Sorted, _-QC), room_at_(T, Key, I, Q-Cand, QC, Goals, R, Room) ),
+                Rooms),
+        findall(Key1-QC, ( member(Room-QC, Rooms), Room =< Thr, Key1 is -Room ), Tight0),
         keysort(Tight0, Tight),
         (   member(_-(Q-Cand), Tight)
         ;   member(_-(Q-Cand), Sorted), \+ memberchk(_-(Q-Cand), Rooms)
         )
     ).
 
-roomy_(T, Goals, R, Thr) :-
-    \+ \+ ( maplist(call_goal_(T), Goals), R > Thr ).
+% room_at_(T, Key, I, QCand, QC, Goals, R, Room): Room is R after Goals,
+% with the candidate QC (the I-th of ranking Key) in place of QCand (the
+% goals' other variables left unbound); fails if it cannot be computed.
+% Kept in the choice memo.
+room_at_(T, Key, I, QCand, QC, Goals, R, Room) :-
+    (   Key \== none, memo_scope_(S)
+    ->  (   choice_memo_(S, Key-I, Room0)
+        ->  true
+        ;   room_(T, QCand, QC, Goals, R, Room0),
+            assertz(choice_memo_(S, Key-I, Room0))
+        )
+    ;   room_(T, QCand, QC, Goals, R, Room0)
+    ),
+    Room0 \== none,
+    Room = Room0.
 
-% room_at_(T, QC, Q-Cand, Goals, R, Room): Room is R after Goals, with the
-% candidate QC in place of Q-Cand (the goals' variables left unbound).
-room_at_(T, QC, QCand, Goals, R, Room) :-
+room_(T, QCand, QC, Goals, R, Room) :-
     copy_term(QCand-Goals-R, QC-G1-R1),
-    maplist(call_goal_(T), G1), !,
-    Room = R1.
+    (   maplist(call_goal_(T), G1) -> Room = R1 ; Room = none ).
 
 %!  room_preference(?Theory, ?Param, ?Id, ?Of, ?Room) is nondet.
 %

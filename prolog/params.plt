@@ -8,7 +8,7 @@
 
 :- begin_tests(grasper_params).
 
-:- dynamic pt:lo/2, pt:hi/2, pt:cur/2.
+:- dynamic pt:lo/2, pt:hi/2, pt:cur/2, pt:item/2.
 pt:rule(_, _, _) :- fail.
 pt:operational(G) :- functor(G, N, A), memberchk(N/A, [lo/2, hi/2, cur/2, item/2]), !.
 pt:operational(G) :- grasper_qcalc:calculation_goal(G), !.
@@ -150,6 +150,24 @@ test(discrete_decreasing_preference_takes_the_smallest, [setup(reset_)]) :-
     post_preference(pt, pick, decreasing, 30.0, chosen_item(c, _, _), o, _),
     once(( parameter_rule(pt, pick, _, chosen_item(c, I, A), [B], _), call(B) )),
     assertion(I == i2), assertion(A =:= 10.0).
+
+% Within one best_first/1 call a discrete parameter's ranking is computed
+% once (a candidate added meanwhile is not seen); outside it, afresh; and
+% the memo is gone when the call ends.
+test(the_choice_memo_ranks_once_per_best_first_call,
+     [setup(reset_), cleanup(retractall(pt:item(c, i4-_)))]) :-
+    post_preference(pt, pick, decreasing, 30.0, chosen_item(c, _, _), o, _),
+    once(parameter_rule(pt, pick, _, chosen_item(c, I, A), [B], _)),
+    findall(I-A, B, Plain),
+    best_first(( findall(I-A, B, In1),
+                 assertz(pt:item(c, i4-5.0)),
+                 findall(I-A, B, In2),
+                 aggregate_all(count, grasper_params:choice_memo_(_, _, _), N) )),
+    assertion(Plain == [i2-10.0, i3-20.0, i1-30.0]),
+    assertion(In1 == Plain), assertion(In2 == Plain), assertion(N == 1),
+    assertion(\+ grasper_params:choice_memo_(_, _, _)),
+    findall(I-A, B, After),
+    assertion(After = [i4-5.0|_]).
 
 test(bad_expression_is_a_domain_error,
      [setup(reset_), error(domain_error(parameter_expression, foo(1)))]) :-
