@@ -121,6 +121,24 @@ _FRAMES: dict[tuple[object, ...], tuple[Sequence[Polygon], npt.NDArray[np.object
 _FRAMES_MAX = 128  # a plan asks about a few dozen grasp frames; a scene's share stays well inside
 
 
+_EMPTY = Polygon()
+
+
+def _band_parts(moved: npt.NDArray[np.object_], lo: float, hi: float) -> npt.NDArray[np.object_]:
+    """Each polygon's part in the band ``lo <= v <= hi`` of the grasp frame (empty if none,
+    so indices match).  Only polygons whose bounds reach the band are clipped, with GEOS's
+    rectangle clip: the band is axis-aligned here, and it gives the parts (to rounding) as
+    an intersection with the band does, at about a quarter of the cost, except that a
+    polygon that only touches the band's edge (no area inside) has no part."""
+    parts = np.full(len(moved), _EMPTY, dtype=object)
+    if len(moved):
+        b = shapely.bounds(moved)
+        near = (b[:, 3] >= lo) & (b[:, 1] <= hi)
+        if near.any():
+            parts[near] = shapely.clip_by_rect(moved[near], -_FAR_MM, lo, _FAR_MM, hi)
+    return parts
+
+
 def _framed(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float,
             band_mm: float) -> tuple[npt.NDArray[np.object_], npt.NDArray[np.object_]]:
     """``(moved, clipped)``: the polygons in the grasp frame and their parts in the pad band
@@ -131,7 +149,7 @@ def _framed(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float,
     hit = _FRAMES.get(key)
     if hit is None:
         moved = _in_grasp_frame(polygons, x, y, angle_deg)
-        hit = (polygons, moved, shapely.intersection(moved, _band(band_mm)))
+        hit = (polygons, moved, _band_parts(moved, -band_mm / 2.0, band_mm / 2.0))
         if len(_FRAMES) >= _FRAMES_MAX:
             _FRAMES.clear()
         _FRAMES[key] = hit
@@ -295,10 +313,7 @@ def _band_spans(polygons: Sequence[Polygon], x: float, y: float, angle_deg: floa
     if hit is None:
         moved, clipped = _framed(polygons, x, y, angle_deg, band_mm)
         if dv:
-            lo, hi = dv - band_mm / 2.0, dv + band_mm / 2.0
-            b = shapely.bounds(moved)
-            near = moved[(b[:, 3] >= lo) & (b[:, 1] <= hi)]
-            clipped = shapely.intersection(near, box(-_FAR_MM, lo, _FAR_MM, hi))
+            clipped = _band_parts(moved, dv - band_mm / 2.0, dv + band_mm / 2.0)
         parts = clipped[~shapely.is_empty(clipped)]
         spans = shapely.bounds(parts)[:, [0, 2]] if len(parts) else np.empty((0, 2))
         if len(_SPANS) >= _FRAMES_MAX:
