@@ -105,10 +105,13 @@ def _to_grasp_frame(coords: npt.NDArray[np.float64], x: float, y: float, angle_d
         cosp = 0.0
     if abs(sinp) < 2.5e-16:
         sinp = 0.0
-    cx, cy = coords.T
-    mx, my = 1.0 * cx + 0.0 * cy + (-x), 0.0 * cx + 1.0 * cy + (-y)
-    off_x, off_y = 0.0 - 0.0 * cosp + 0.0 * sinp, 0.0 - 0.0 * sinp - 0.0 * cosp
-    return np.stack([cosp * mx + (-sinp) * my + off_x, sinp * mx + cosp * my + off_y]).T
+    # shapely's matrices reduce to these operations, each rounded as there (up to the sign
+    # of a zero): 1.0 * c + 0.0 * c' + t is c + t, and the rotation's offset is 0.0
+    mx, my = (coords - (x, y)).T
+    out = np.empty_like(coords)
+    out[:, 0] = cosp * mx - sinp * my
+    out[:, 1] = sinp * mx + cosp * my
+    return out
 
 
 def _in_grasp_frame(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float) -> npt.NDArray[np.object_]:
@@ -222,6 +225,12 @@ def _band(band_mm: float) -> Polygon:
     return box(-_FAR_MM, -band_mm / 2.0, _FAR_MM, band_mm / 2.0)
 
 
+@lru_cache(maxsize=8)
+def _axis(band_mm: float) -> LineString:
+    """The closing axis across the pad band, in the grasp frame."""
+    return LineString([(0.0, -band_mm / 2.0), (0.0, band_mm / 2.0)])
+
+
 def min_span(
     vertices: Vertices, x: float, y: float, angle_deg: float, band_mm: float
 ) -> tuple[float, float]:
@@ -279,7 +288,7 @@ def closest_distance(
     band_mm = _band_mm(band_mm)
     if not polygons:
         return round(NO_NEIGHBOUR_MM, 6)
-    axis = LineString([(0.0, -band_mm / 2.0), (0.0, band_mm / 2.0)])
+    axis = _axis(band_mm)
     try:
         clipped = shapely.intersection(_in_grasp_frame(polygons, x, y, angle_deg), _band(band_mm))
         hits = clipped[~shapely.is_empty(clipped)]
@@ -350,7 +359,7 @@ def neighbour_side(
         hits = _clipped_parts(polygons, x, y, angle_deg, band_mm)
         if len(hits) == 0:
             return (1, 1)
-        axis = LineString([(0.0, -band_mm / 2.0), (0.0, band_mm / 2.0)])
+        axis = _axis(band_mm)
         nearest = hits[int(np.argmin(shapely.distance(hits, axis)))]
         minu, minv, maxu, maxv = nearest.bounds
         centre = nearest.centroid
@@ -451,7 +460,7 @@ def clear_shift(
         inside = ~shapely.is_empty(clipped)
         if not inside.any():
             return 0.0
-        axis = LineString([(0.0, -band_mm / 2.0), (0.0, band_mm / 2.0)])
+        axis = _axis(band_mm)
         k = np.flatnonzero(inside)[int(np.argmin(shapely.distance(clipped[inside], axis)))]
         _, vmin, _, vmax = moved[k].bounds
     except GEOSException as err:
