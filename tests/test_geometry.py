@@ -121,6 +121,47 @@ def test_grasp_site_equals_its_per_polygon_form_with_vertices_or_scene_shapes(se
             assert got == pytest.approx(ref, abs=2e-6)
 
 
+def neighbour_side_ref(others, x, y, angle_deg, band_mm):  # type: ignore[no-untyped-def]
+    """neighbour_side by its definition: each neighbour intersected with the band, one by one."""
+    axis = LineString([(0.0, -band_mm / 2.0), (0.0, band_mm / 2.0)])
+    parts = [p for p in (_in_grasp_frame_ref(vs, x, y, angle_deg).intersection(_band_ref(band_mm)) for vs in others)
+             if not p.is_empty]
+    if not parts:
+        return (1, 1)
+    nearest = min(parts, key=lambda p: p.distance(axis))  # the first of the nearest, as argmin
+    minu, _, maxu, _ = nearest.bounds
+    return (1 if minu + maxu >= 0.0 else -1, 1 if nearest.centroid.y >= 0.0 else -1)
+
+
+def clear_shift_ref(others, x, y, angle_deg, band_mm, sv, margin, cap):  # type: ignore[no-untyped-def]
+    axis = LineString([(0.0, -band_mm / 2.0), (0.0, band_mm / 2.0)])
+    moved = [_in_grasp_frame_ref(vs, x, y, angle_deg) for vs in others]
+    inside = [(m.intersection(_band_ref(band_mm)).distance(axis), k) for k, m in enumerate(moved)
+              if not m.intersection(_band_ref(band_mm)).is_empty]
+    if not inside:
+        return 0.0
+    _, vmin, _, vmax = moved[min(inside)[1]].bounds
+    need = max(0.0, band_mm / 2.0 - vmin if sv == 1 else band_mm / 2.0 + vmax)
+    return 0.0 if need > cap else round(min(cap, need + margin), 6)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_neighbour_side_and_clear_shift_equal_their_per_polygon_forms(seed: int) -> None:
+    """The band is clipped with GEOS's rectangle clip, only where the bounds reach it."""
+    rng = np.random.default_rng(200 + seed)
+    for _ in range(60):
+        others = [_blob(rng, 330.0 + rng.uniform(-60, 60), rng.uniform(-60, 60)) for _ in range(int(rng.integers(0, 7)))]
+        shapes = geometry.scene_shapes([[(0, 0), (1, 0), (0, 1)], *others])[0][1]
+        x, y = 330.0 + rng.uniform(-10, 10), rng.uniform(-10, 10)
+        angle = float(rng.choice([0.0, 90.0, rng.uniform(-180, 180)]))
+        band = float(rng.choice([20.0, rng.uniform(2, 30)]))
+        side = geometry.neighbour_side(shapes, x, y, angle, band)
+        assert side == geometry.neighbour_side(others, x, y, angle, band) == neighbour_side_ref(others, x, y, angle, band)
+        sv, margin, cap = side[1], float(rng.uniform(0, 5)), float(rng.choice([5.0, 30.0]))
+        assert geometry.clear_shift(shapes, x, y, angle, band, sv, margin, cap) == pytest.approx(
+            clear_shift_ref(others, x, y, angle, band, sv, margin, cap), abs=2e-6)
+
+
 def test_scene_shapes_are_checked_and_stand_for_their_vertices() -> None:
     square = [(310, -10), (350, -10), (350, 10), (310, 10)]
     near = [(355, -5), (365, -5), (365, 5), (355, 5)]
