@@ -177,6 +177,18 @@ test(stored_grasp_plans_choose_what_a_full_explanation_chooses,
     count_(stored_plan(grasper_domain, _, _, _, _), N),
     assertion(N == 1).
 
+% A room preference on the face pair makes its rule best_of/6, whose room
+% goals the compiled plans compile: they must choose as the full proof does.
+test(stored_plans_with_a_room_preference_choose_what_a_full_explanation_chooses,
+     [setup(domain_reset_), cleanup(domain_reset_)]) :-
+    forall(member(Room, [45.0, 52.0, 58.0]),
+           ( grasper_params:post_preference(grasper_domain, grasp_faces, increasing,
+                                            room(opening_width, Room), _, origin(t, e, x), _),
+             once(( grasper_params:parameter_rule(grasper_domain, grasp_faces, _, _, [B], _),
+                    B = grasper_params:best_of(_, _, _, _, _, room(_, Room, _, _)) )),
+             forall(( member(K, [3, 6]), between(1, 12, Seed) ),
+                    ( domain_scene_(Seed, K), assertion(domain_same_(grasp_object(g, o1))) )) )).
+
 test(a_scene_with_no_grasp_is_refused_alike,
      [setup(domain_reset_), cleanup(domain_reset_)]) :-
     domain_scene_(1, 3), plan_goal(grasper_domain, grasp_object(g, o1), _, _),
