@@ -397,11 +397,13 @@ conjunction_([C|Cs], (C, D)) :- conjunction_(Cs, D).
 
 % all(Gen, G): G for every solution of Gen, each proved once; the proof is
 % prove/3's all(all(Gen, G), Instances).  Inside, unifications are made at
-% run time (the instances share the goal's other variables).
+% run time (the instances share the goal's other variables).  The first
+% instance that fails ends the enumeration (the cut is local to findall/3's
+% goal), so a failing all/2 costs only the instances up to it.
 all_code_(T, all(Gen, G), _, U,
           ( findall(I, ( T:Gen,
                          (   Call -> I = node(instance, Gen, [leaf(Gen), GP])
-                         ;   I = failed
+                         ;   !, I = failed
                          ) ), Is),
             \+ memberchk(failed, Is) ),
           all(all(Gen, G), Is)) :-
