@@ -506,11 +506,6 @@ def face_protrusion(
     return round(max(0.0, bmax - hmax) + max(0.0, hmin - bmin), 6)
 
 
-def _unit(dx: float, dy: float) -> tuple[float, float]:
-    n = math.hypot(dx, dy)
-    return (dx / n, dy / n)
-
-
 def face_pairs(vertices: Vertices) -> list[tuple[int, int, float, float, float, float, float, float]]:
     """Geometry of every opposed face pair of a CCW n-gon.
 
@@ -539,41 +534,42 @@ def face_pairs(vertices: Vertices) -> list[tuple[int, int, float, float, float, 
     for k in range(n):
         if pts[k] == pts[(k + 1) % n]:
             raise GeometryError(f"face_pairs: the object's face {k + 1} has zero length at {pts[k]}")
-    faces = [(pts[k], pts[(k + 1) % n]) for k in range(n)]
-    normals = [_unit(b[1] - a[1], a[0] - b[0]) for a, b in faces]
-    out = []
-    for i in range(n):
-        for j in range(i + 1, n):
-            pair = _face_pair(faces[i], faces[j], normals[i], normals[j])
-            if pair is not None:
-                out.append((i + 1, j + 1, *pair))
-    return out
+    return _face_pair_rows(np.asarray(pts, dtype=np.float64))
 
 
-def _face_pair(fi, fj, ni, nj):  # type: ignore[no-untyped-def]
-    dot = -(ni[0] * nj[0] + ni[1] * nj[1])
-    angle = math.degrees(math.acos(max(-1.0, min(1.0, dot))))
-    if angle >= 90.0:
-        return None
-    ux, uy = _unit(nj[0] - ni[0], nj[1] - ni[1])
+def _face_pair_rows(p: npt.NDArray[np.float64]) -> list[tuple[int, int, float, float, float, float, float, float]]:
+    """face_pairs' rows for the CCW vertices ``p`` (n, 2), every pair ``i < j`` at once: the
+    same arithmetic, operation for operation, as one pair at a time."""
+    a, b = p, np.roll(p, -1, axis=0)
+    d = np.stack([b[:, 1] - a[:, 1], a[:, 0] - b[:, 0]], axis=1)
+    nrm = d / np.hypot(d[:, 0], d[:, 1])[:, None]  # outward unit normals
+    i, j = np.triu_indices(len(p), k=1)
+    ni, nj = nrm[i], nrm[j]
+    dot = -(ni[:, 0] * nj[:, 0] + ni[:, 1] * nj[:, 1])
+    angle = np.degrees(np.arccos(np.clip(dot, -1.0, 1.0)))
+    w = nj - ni
+    wn = np.hypot(w[:, 0], w[:, 1])
+    with np.errstate(invalid="ignore", divide="ignore"):  # antiparallel normals only: angle >= 90, dropped
+        ux, uy = w[:, 0] / wn, w[:, 1] / wn
     vx, vy = -uy, ux
-    si = sum(p[0] * ux + p[1] * uy for p in fi) / 2.0
-    sj = sum(p[0] * ux + p[1] * uy for p in fj) / 2.0
+    ai, bi, aj, bj = a[i], b[i], a[j], b[j]
+    si = ((ai[:, 0] * ux + ai[:, 1] * uy) + (bi[:, 0] * ux + bi[:, 1] * uy)) / 2.0
+    sj = ((aj[:, 0] * ux + aj[:, 1] * uy) + (bj[:, 0] * ux + bj[:, 1] * uy)) / 2.0
     sep = sj - si
-    if sep <= 0.0:
-        return None
-    ai = sorted(p[0] * vx + p[1] * vy for p in fi)
-    aj = sorted(p[0] * vx + p[1] * vy for p in fj)
-    lo, hi = max(ai[0], aj[0]), min(ai[1], aj[1])
-    overlap = max(0.0, hi - lo)
+    pai, pbi = ai[:, 0] * vx + ai[:, 1] * vy, bi[:, 0] * vx + bi[:, 1] * vy
+    paj, pbj = aj[:, 0] * vx + aj[:, 1] * vy, bj[:, 0] * vx + bj[:, 1] * vy
+    lo = np.maximum(np.minimum(pai, pbi), np.minimum(paj, pbj))
+    hi = np.minimum(np.maximum(pai, pbi), np.maximum(paj, pbj))
+    overlap = np.maximum(0.0, hi - lo)
     uc, vc = (si + sj) / 2.0, (lo + hi) / 2.0
     gx, gy = uc * ux + vc * vx, uc * uy + vc * vy
-    gangle = math.degrees(math.atan2(uy, ux))
-    if gangle <= -90.0:
-        gangle += 180.0
-    elif gangle > 90.0:
-        gangle -= 180.0
-    return tuple(round(v, 6) for v in (angle, overlap, sep, gx, gy, gangle))
+    gangle = np.degrees(np.arctan2(uy, ux))
+    gangle = np.where(gangle <= -90.0, gangle + 180.0, np.where(gangle > 90.0, gangle - 180.0, gangle))
+    keep = (angle < 90.0) & (sep > 0.0)
+    # np.round scales, rounds half to even and divides back, as round(v, 6) does but for a
+    # product within a rounding error of a half (none in 30,000 pieces' n-gons)
+    rows = np.round(np.stack([angle, overlap, sep, gx, gy, gangle], axis=1)[keep], 6).tolist()
+    return [(fi + 1, fj + 1, *r) for fi, fj, r in zip(i[keep].tolist(), j[keep].tolist(), rows, strict=True)]
 
 
 def polygon_problem(vertices: Vertices) -> str:

@@ -162,6 +162,62 @@ def test_neighbour_side_and_clear_shift_equal_their_per_polygon_forms(seed: int)
             clear_shift_ref(others, x, y, angle, band, sv, margin, cap), abs=2e-6)
 
 
+def face_pairs_ref(vertices):  # type: ignore[no-untyped-def]
+    """face_pairs one pair at a time (verbatim from grasper/geometry.py at bf2737f)."""
+    import math
+
+    def unit(dx, dy):  # type: ignore[no-untyped-def]
+        n = math.hypot(dx, dy)
+        return (dx / n, dy / n)
+
+    def pair(fi, fj, ni, nj):  # type: ignore[no-untyped-def]
+        dot = -(ni[0] * nj[0] + ni[1] * nj[1])
+        angle = math.degrees(math.acos(max(-1.0, min(1.0, dot))))
+        if angle >= 90.0:
+            return None
+        ux, uy = unit(nj[0] - ni[0], nj[1] - ni[1])
+        vx, vy = -uy, ux
+        si = sum(p[0] * ux + p[1] * uy for p in fi) / 2.0
+        sj = sum(p[0] * ux + p[1] * uy for p in fj) / 2.0
+        sep = sj - si
+        if sep <= 0.0:
+            return None
+        ai = sorted(p[0] * vx + p[1] * vy for p in fi)
+        aj = sorted(p[0] * vx + p[1] * vy for p in fj)
+        lo, hi = max(ai[0], aj[0]), min(ai[1], aj[1])
+        overlap = max(0.0, hi - lo)
+        uc, vc = (si + sj) / 2.0, (lo + hi) / 2.0
+        gx, gy = uc * ux + vc * vx, uc * uy + vc * vy
+        gangle = math.degrees(math.atan2(uy, ux))
+        if gangle <= -90.0:
+            gangle += 180.0
+        elif gangle > 90.0:
+            gangle -= 180.0
+        return tuple(round(v, 6) for v in (angle, overlap, sep, gx, gy, gangle))
+
+    pts = [(float(px), float(py)) for px, py in vertices]
+    n = len(pts)
+    faces = [(pts[k], pts[(k + 1) % n]) for k in range(n)]
+    normals = [unit(b[1] - a[1], a[0] - b[0]) for a, b in faces]
+    return [(i + 1, j + 1, *r) for i in range(n) for j in range(i + 1, n)
+            if (r := pair(faces[i], faces[j], normals[i], normals[j])) is not None]
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_face_pairs_equal_the_pair_at_a_time_form(seed: int) -> None:
+    """All pairs at once in numpy: the same rows, equal, not merely close."""
+    rng = np.random.default_rng(300 + seed)
+    for _ in range(300):
+        pts = _blob(rng, 330.0, 0.0)
+        if rng.random() < 0.3:  # integer vertices: axis-aligned and exactly parallel faces
+            pts = [(round(x), round(y)) for x, y in pts]
+            if geometry.polygon_problem(pts) != "ok" or len(set(pts)) < len(pts):
+                continue
+        assert geometry.face_pairs(pts) == face_pairs_ref(pts)
+    for square in ([(0, 0), (40, 0), (40, 20), (0, 20)], [(0, 0), (10, 0), (0, 10)]):
+        assert geometry.face_pairs(square) == face_pairs_ref(square)
+
+
 def test_scene_shapes_are_checked_and_stand_for_their_vertices() -> None:
     square = [(310, -10), (350, -10), (350, 10), (310, 10)]
     near = [(355, -5), (365, -5), (365, 5), (355, 5)]
