@@ -20,8 +20,8 @@
           ]).
 :- use_module(library(error),
               [must_be/2, domain_error/2, existence_error/2, type_error/2]).
-:- use_module(library(apply), [maplist/2, maplist/3, maplist/4]).
-:- use_module(library(lists), [member/2, nth1/3, numlist/3]).
+:- use_module(library(apply), [maplist/2, maplist/3, maplist/4, foldl/4]).
+:- use_module(library(lists), [member/2]).
 :- use_module(library(janus), [py_call/2]).
 
 :- dynamic
@@ -35,6 +35,7 @@
     finger_parallel_width/2,            % Gripper, PadWidthMM
     gripper_perp_width/2,               % Gripper, PadThicknessMM
     shapes_/3,                          % Object, Shape, OtherShapes (Python references)
+    face_name_memo_/2,                  % I, FaceName
     generation_/1.                      % N: bumped on every scene change
 
 /** <module> Scene facts: the planner's model of the initial situation
@@ -185,19 +186,33 @@ gripper_spec_(Spec, _) :-
 
 assert_object_(Name-Pts) :-
     assertz(object(Name)),
-    length(Pts, N),
-    forall(nth1(I, Pts, [X, Y]), assertz(vertex(Name, I, X, Y))),
-    forall(numlist(1, N, Is), assert_face_(Name, N, Pts, Is)).
+    foldl(assert_vertex_(Name), Pts, 1, _),
+    Pts = [First|_],
+    assert_faces_(Pts, First, 1, Name).
+
+assert_vertex_(Name, [X, Y], I, I1) :-
+    assertz(vertex(Name, I, X, Y)),
+    I1 is I + 1.
+
+% Face I runs from vertex I to the next, the last one back to the first.
+assert_faces_([[X1, Y1]|T], First, I, Name) :-
+    (   T = [[X2, Y2]|_] -> true ; First = [X2, Y2] ),
+    face_name_(I, F),
+    assertz(face(Name, F, X1, Y1, X2, Y2)),
+    (   T == [] -> true ; I1 is I + 1, assert_faces_(T, First, I1, Name) ).
+
+% face_name_(+I, -F): F is the face's name, `f` followed by I (kept: a
+% scene's faces are named again in every scene).
+face_name_(I, F) :-
+    (   face_name_memo_(I, F0)
+    ->  F = F0
+    ;   atom_concat(f, I, F),
+        assertz(face_name_memo_(I, F))
+    ).
 
 assert_shapes_(Name-_, [Self, Others]) :-
     assertz(shapes_(Name, Self, Others)).
 
-assert_face_(Name, N, Pts, Is) :-
-    forall(member(I, Is),
-           ( J is I mod N + 1,
-             nth1(I, Pts, [X1, Y1]), nth1(J, Pts, [X2, Y2]),
-             atom_concat(f, I, F),
-             assertz(face(Name, F, X1, Y1, X2, Y2)) )).
 
 assert_gripper_(g(G, O, M, P, Q)) :-
     assertz(gripper(G)), assertz(gripper_opening(G, O)),
