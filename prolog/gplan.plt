@@ -100,6 +100,7 @@ direct_goal_(_, G) :- functor(G, N, _), sub_atom(N, _, _, _, ':').
 direct_goal_(_, G) :-
     functor(G, N, 2), memberchk(N, [=, is, <, >, =<, >=, memberchk]).
 direct_goal_(_, true).
+direct_goal_(_, !).                       % a compiled all/2 ends at its first failure
 
 :- begin_tests(grasper_gplan).
 
