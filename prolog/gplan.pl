@@ -56,9 +56,11 @@ operational leaves as `call(Theory:Goal)`, `Module:Goal` leaves as such,
 parameter rules current *now* (refreshed before each call: a regenerated
 rule set is recompiled), rule steps by unifying the goal with the rule's
 head.  Goals the explanation kept whole (parameter rule bodies, the bodies
-of `all/2`, the candidates a discrete parameter's `best_of/5` enumerates)
-call the theory compiled clause by clause, every rule in order, so they too
-visit what the meta-interpreter visits.  Operationality and parameter goals
+of `all/2`, the candidates a discrete parameter's `best_of/5` or `best_of/6`
+enumerates and a room preference's goals) call the theory compiled clause
+by clause, every rule in order, so they too visit what the meta-interpreter
+visits (an `all/2` ends at its first failing instance, as the
+meta-interpreter's does).  Operationality and parameter goals
 are decided on a goal's functor when compiling (the theory must not make
 them depend on arguments), and rules are told apart by their ids.
 
