@@ -36,6 +36,7 @@ from shapely.errors import GEOSException
 from shapely.geometry import LineString, Polygon, box
 
 from grasper.errors import GeometryError
+from grasper.pad_band import HIT, U_MAX, U_MIN, V_MAX, V_MIN, band_extents, band_moment
 
 __all__ = [
     "NO_NEIGHBOUR_MM",
@@ -53,6 +54,7 @@ __all__ = [
 
 NO_NEIGHBOUR_MM = 1.0e6  # distance reported when no other object lies in the band (mm)
 _FAR_MM = 1.0e5  # half length of the band strip (mm); far beyond the workspace
+_CENTRED_MM = 1.0e-9  # a centroid this near the closing axis is on it (rounding decides no side)
 
 Vertices = Sequence[Sequence[float]]
 
@@ -96,16 +98,23 @@ def _others(others: Sequence[Vertices] | Shapes, what: str) -> Sequence[Polygon]
     return [_polygon(v, f"{what}: neighbour {k + 1} of {len(others)}") for k, v in enumerate(others)]
 
 
-def _to_grasp_frame(coords: npt.NDArray[np.float64], x: float, y: float, angle_deg: float) -> npt.NDArray[np.float64]:
-    """Table-frame coordinates (N,2) into the grasp frame: shapely's ``translate(-x, -y)``
-    then ``rotate(-angle_deg, origin=(0, 0))``, with the very same arithmetic (their
-    affine matrices applied element by element), so the results are shapely's own."""
+def _rotation(angle_deg: float) -> tuple[float, float]:
+    """Cosine and sine of ``-angle_deg`` as shapely's ``rotate`` computes them (each
+    below 2.5e-16 in size made 0)."""
     angle = -angle_deg * pi / 180.0
     cosp, sinp = cos(angle), sin(angle)
     if abs(cosp) < 2.5e-16:
         cosp = 0.0
     if abs(sinp) < 2.5e-16:
         sinp = 0.0
+    return cosp, sinp
+
+
+def _to_grasp_frame(coords: npt.NDArray[np.float64], x: float, y: float, angle_deg: float) -> npt.NDArray[np.float64]:
+    """Table-frame coordinates (N,2) into the grasp frame: shapely's ``translate(-x, -y)``
+    then ``rotate(-angle_deg, origin=(0, 0))``, with the very same arithmetic (their
+    affine matrices applied element by element), so the results are shapely's own."""
+    cosp, sinp = _rotation(angle_deg)
     # shapely's matrices reduce to these operations, each rounded as there (up to the sign
     # of a zero): 1.0 * c + 0.0 * c' + t is c + t, and the rotation's offset is 0.0
     mx, my = (coords - (x, y)).T
@@ -121,43 +130,76 @@ def _in_grasp_frame(polygons: Sequence[Polygon], x: float, y: float, angle_deg: 
                              lambda c: _to_grasp_frame(c, x, y, angle_deg))
 
 
-_FRAMES: dict[tuple[object, ...], tuple[Sequence[Polygon], npt.NDArray[np.object_], npt.NDArray[np.object_]]] = {}
-_FRAMES_MAX = 128  # a plan asks about a few dozen grasp frames; a scene's share stays well inside
+@dataclass(frozen=True, eq=False, slots=True)
+class _Rings:
+    """Polygons' exterior rings as :func:`~grasper.pad_band.band_extents` takes them.
+
+    Attributes:
+        polygons: The polygons (held, so the ids that key ``_RINGS`` stay theirs).
+        coords: ``(N, 2)``: every ring's vertices, table frame, one ring after the other,
+            each closed, as shapely holds them.
+        starts: ``(k + 1,)``: where each ring starts in ``coords``, then ``N``.
+    """
+
+    polygons: Sequence[Polygon]
+    coords: npt.NDArray[np.float64]
+    starts: npt.NDArray[np.int64]
 
 
-_EMPTY = Polygon()
+_RINGS: dict[tuple[int, ...], _Rings] = {}
+_RINGS_MAX = 256  # a scene's objects and their neighbour sets, a few scenes' worth
 
 
-def _band_parts(moved: npt.NDArray[np.object_], lo: float, hi: float) -> npt.NDArray[np.object_]:
-    """Each polygon's part in the band ``lo <= v <= hi`` of the grasp frame (empty if none,
-    so indices match).  Only polygons whose bounds reach the band are clipped, with GEOS's
-    rectangle clip: the band is axis-aligned here, and it gives the parts (to rounding) as
-    an intersection with the band does, at about a quarter of the cost, except that a
-    polygon that only touches the band's edge (no area inside) has no part."""
-    parts = np.full(len(moved), _EMPTY, dtype=object)
-    if len(moved):
-        b = shapely.bounds(moved)
-        near = (b[:, 3] >= lo) & (b[:, 1] <= hi)
-        if near.any():
-            parts[near] = shapely.clip_by_rect(moved[near], -_FAR_MM, lo, _FAR_MM, hi)
-    return parts
+def _rings(polygons: Sequence[Polygon]) -> _Rings:
+    """The polygons' rings, kept per polygons: they are :func:`_validated`'s, and each
+    entry holds them, so their ids name them."""
+    key = tuple(map(id, polygons))
+    rings = _RINGS.get(key)
+    if rings is None:
+        coords, owner = shapely.get_coordinates(
+            shapely.get_exterior_ring(np.asarray(polygons, dtype=object)), return_index=True)
+        starts = np.searchsorted(owner, np.arange(len(polygons) + 1)).astype(np.int64)
+        rings = _Rings(polygons, np.ascontiguousarray(coords), starts)
+        if len(_RINGS) >= _RINGS_MAX:
+            _RINGS.clear()
+        _RINGS[key] = rings
+    return rings
 
 
-def _framed(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float,
-            band_mm: float) -> tuple[npt.NDArray[np.object_], npt.NDArray[np.object_]]:
-    """``(moved, clipped)``: the polygons in the grasp frame and their parts in the pad band
-    (empty ones kept, so indices match).  Kept per polygons and frame: one plan asks
-    :func:`neighbour_side`, :func:`clear_shift` and :func:`grasp_site` about the same frame.
-    The polygons are :func:`_validated`'s, and each entry holds them, so their ids name them."""
-    key = (tuple(id(p) for p in polygons), x, y, angle_deg, band_mm)
-    hit = _FRAMES.get(key)
-    if hit is None:
-        moved = _in_grasp_frame(polygons, x, y, angle_deg)
-        hit = (polygons, moved, _band_parts(moved, -band_mm / 2.0, band_mm / 2.0))
-        if len(_FRAMES) >= _FRAMES_MAX:
-            _FRAMES.clear()
-        _FRAMES[key] = hit
-    return hit[1], hit[2]
+def _extents(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float,
+             lo: float, hi: float) -> list[list[float]]:
+    """:func:`~grasper.pad_band.band_extents` of the polygons in the grasp frame of
+    ``(x, y, angle_deg)`` and the band ``lo <= v <= hi``: a row per polygon."""
+    rings = _rings(polygons)
+    cosp, sinp = _rotation(angle_deg)
+    return band_extents(rings.coords, rings.starts, x, y, cosp, sinp, lo, hi).tolist()  # type: ignore[no-any-return]
+
+
+def _band_part(poly: Polygon, x: float, y: float, angle_deg: float, band_mm: float) -> Polygon:
+    """One polygon's part in the pad band, in the grasp frame (GEOS's rectangle clip)."""
+    moved = _in_grasp_frame([poly], x, y, angle_deg)[0]
+    return shapely.clip_by_rect(moved, -_FAR_MM, -band_mm / 2.0, _FAR_MM, band_mm / 2.0)
+
+
+def _nearest(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float,
+             band_mm: float) -> tuple[int, list[float]] | None:
+    """The index of the polygon whose part in the pad band is nearest the closing axis
+    (the first of the nearest) and its :func:`_extents` row; None if no polygon has a
+    part in the band.
+
+    A part wholly on one side of the axis is as far from it as its nearest vertex, the
+    smaller ``|u|`` of its extent; one whose extent reaches across the axis may still
+    miss it (a concave piece around the grasp point), so its distance is GEOS's."""
+    best: tuple[int, list[float]] | None = None
+    best_d = math.inf
+    for k, row in enumerate(_extents(polygons, x, y, angle_deg, -band_mm / 2.0, band_mm / 2.0)):
+        if row[HIT]:
+            umin, umax = row[U_MIN], row[U_MAX]
+            d = umin if umin >= 0.0 else -umax if umax <= 0.0 else float(
+                shapely.distance(_band_part(polygons[k], x, y, angle_deg, band_mm), _axis(band_mm)))
+            if d < best_d:
+                best, best_d = (k, row), d
+    return best
 
 
 def _number(name: str, value: object) -> float:
@@ -307,47 +349,14 @@ def closest_distance(
     return round(best, 6)
 
 
-def _clipped_parts(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float,
-                   band_mm: float) -> npt.NDArray[np.object_]:
-    """The polygons in the grasp frame of ``(x, y, angle_deg)`` clipped to the pad band;
-    empty parts dropped."""
-    _, clipped = _framed(polygons, x, y, angle_deg, band_mm)
-    return clipped[~shapely.is_empty(clipped)]
-
-
-_SPANS: dict[tuple[object, ...], tuple[Sequence[Polygon], npt.NDArray[np.float64]]] = {}
-
-
-def _band_spans(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float, band_mm: float,
-                dv: float) -> npt.NDArray[np.float64]:
-    """``(k, 2)``: the ``(min u, max u)`` in the grasp frame of ``(x, y, angle_deg)`` of each
-    polygon's part in the pad band moved to ``v = dv`` (the parts that are not empty).
-
-    Only polygons whose bounds reach the band are clipped; moving the pads along the
-    closing axis changes no part, only where it is measured from, so one entry serves
-    every offset.  Kept per polygons, frame and shift, as :func:`_framed` is."""
-    key = (tuple(id(p) for p in polygons), x, y, angle_deg, band_mm, dv)
-    hit = _SPANS.get(key)
-    if hit is None:
-        moved, clipped = _framed(polygons, x, y, angle_deg, band_mm)
-        if dv:
-            clipped = _band_parts(moved, dv - band_mm / 2.0, dv + band_mm / 2.0)
-        parts = clipped[~shapely.is_empty(clipped)]
-        spans = shapely.bounds(parts)[:, [0, 2]] if len(parts) else np.empty((0, 2))
-        if len(_SPANS) >= _FRAMES_MAX:
-            _SPANS.clear()
-        _SPANS[key] = (polygons, spans)
-        return spans
-    return hit[1]
-
-
 def neighbour_side(
     others: Sequence[Vertices] | Shapes, x: float, y: float, angle_deg: float, band_mm: float
 ) -> tuple[int, int]:
     """``(su, sv)``: on which side of the grasp point the nearest other object in the pad
     band lies, along the closing axis (``su``) and along the faces (``sv``), each +1 or -1
-    (+1 if no object is in the band, or it lies across the axis).  Moving away from that
-    object is moving by ``-su`` along ``u`` and ``-sv`` along ``v``.
+    (+1 if no object is in the band, or it lies across the axis: for ``sv``, its part in
+    the band is centred on the closing axis to 1e-9 mm).  Moving away from that object is
+    moving by ``-su`` along ``u`` and ``-sv`` along ``v``.
 
     >>> neighbour_side([[(30, 2), (40, 2), (40, 12), (30, 12)]], 0, 0, 0, 20)
     (1, 1)
@@ -365,17 +374,17 @@ def neighbour_side(
     if not polygons:
         return (1, 1)
     try:
-        hits = _clipped_parts(polygons, x, y, angle_deg, band_mm)
-        if len(hits) == 0:
+        nearest = _nearest(polygons, x, y, angle_deg, band_mm)
+        if nearest is None:
             return (1, 1)
-        axis = _axis(band_mm)
-        nearest = hits[int(np.argmin(shapely.distance(hits, axis)))]
-        minu, minv, maxu, maxv = nearest.bounds
-        centre = nearest.centroid
+        k, row = nearest
     except GEOSException as err:
         raise GeometryError(f"neighbour_side: GEOS failed on the neighbours: {err}") from err
-    su = 1 if (minu + maxu) >= 0.0 else -1
-    sv = 1 if centre.y >= 0.0 else -1
+    rings = _rings(polygons)
+    area2, moment6 = band_moment(rings.coords[rings.starts[k]:rings.starts[k + 1]], x, y,
+                                 *_rotation(angle_deg), -band_mm / 2.0, band_mm / 2.0)
+    su = 1 if (row[U_MIN] + row[U_MAX]) >= 0.0 else -1
+    sv = 1 if moment6 / (3.0 * area2) >= -_CENTRED_MM else -1  # the part's centroid's v
     return (su, sv)
 
 
@@ -413,18 +422,13 @@ def grasp_site(
     if su not in (1, -1) or sv not in (1, -1):
         raise GeometryError(f"grasp_site: `su` and `sv` must be 1 or -1, got {su!r}, {sv!r}")
     du, dv = -su * offset, -sv * shift
-    try:
-        body = _band_spans([poly], x, y, angle_deg, band_mm, dv) - du
-        spans = _band_spans(polygons, x, y, angle_deg, band_mm, dv) - du if polygons else np.empty((0, 2))
-    except GEOSException as err:
-        raise GeometryError(f"grasp_site: GEOS failed: {err}") from err
-    if len(body):
-        minu, maxu = float(body[0, 0]), float(body[0, 1])
-        plus, minus = max(0.0, maxu), max(0.0, -minu)
-    else:
-        plus = minus = 0.0
+    lo, hi = dv - band_mm / 2.0, dv + band_mm / 2.0
+    hit, minu, maxu, _, _ = _extents([poly], x, y, angle_deg, lo, hi)[0]
+    plus, minus = (max(0.0, maxu - du), max(0.0, du - minu)) if hit else (0.0, 0.0)
+    spans = [(row[U_MIN] - du, row[U_MAX] - du)
+             for row in (_extents(polygons, x, y, angle_deg, lo, hi) if polygons else []) if row[HIT]]
     gap_plus = gap_minus = NO_NEIGHBOUR_MM
-    for lo, hi in spans.tolist():
+    for lo, hi in spans:
         if lo >= 0.0:
             gap_plus = min(gap_plus, lo)
         elif hi <= 0.0:
@@ -465,15 +469,12 @@ def clear_shift(
     if not polygons:
         return 0.0
     try:
-        moved, clipped = _framed(polygons, x, y, angle_deg, band_mm)
-        inside = ~shapely.is_empty(clipped)
-        if not inside.any():
-            return 0.0
-        axis = _axis(band_mm)
-        k = np.flatnonzero(inside)[int(np.argmin(shapely.distance(clipped[inside], axis)))]
-        _, vmin, _, vmax = moved[k].bounds
+        nearest = _nearest(polygons, x, y, angle_deg, band_mm)
     except GEOSException as err:
         raise GeometryError(f"clear_shift: GEOS failed on the neighbours: {err}") from err
+    if nearest is None:
+        return 0.0
+    vmin, vmax = nearest[1][V_MIN], nearest[1][V_MAX]
     need = band_mm / 2.0 - vmin if sv == 1 else band_mm / 2.0 + vmax
     need = max(0.0, need)
     if need > cap:

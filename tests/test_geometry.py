@@ -13,7 +13,7 @@ import pytest
 from shapely import affinity
 from shapely.geometry import LineString, Polygon, box
 
-from grasper import geometry
+from grasper import geometry, pad_band
 
 _FAR_MM = 1.0e5
 
@@ -130,7 +130,7 @@ def neighbour_side_ref(others, x, y, angle_deg, band_mm):  # type: ignore[no-unt
         return (1, 1)
     nearest = min(parts, key=lambda p: p.distance(axis))  # the first of the nearest, as argmin
     minu, _, maxu, _ = nearest.bounds
-    return (1 if minu + maxu >= 0.0 else -1, 1 if nearest.centroid.y >= 0.0 else -1)
+    return (1 if minu + maxu >= 0.0 else -1, 1 if nearest.centroid.y >= -1e-9 else -1)  # on the axis: +1
 
 
 def clear_shift_ref(others, x, y, angle_deg, band_mm, sv, margin, cap):  # type: ignore[no-untyped-def]
@@ -160,6 +160,53 @@ def test_neighbour_side_and_clear_shift_equal_their_per_polygon_forms(seed: int)
         sv, margin, cap = side[1], float(rng.uniform(0, 5)), float(rng.choice([5.0, 30.0]))
         assert geometry.clear_shift(shapes, x, y, angle, band, sv, margin, cap) == pytest.approx(
             clear_shift_ref(others, x, y, angle, band, sv, margin, cap), abs=2e-6)
+
+
+def _notched(rng: np.random.Generator, cx: float, cy: float) -> list[tuple[float, float]]:
+    """A U-shaped CCW piece around (cx, cy): two arms along y joined beyond +y, so that a
+    band across its arms holds two parts, one on each side of the centre."""
+    w, gap, reach, base = rng.uniform(3, 8), rng.uniform(4, 15), rng.uniform(15, 40), rng.uniform(4, 10)
+    return [(cx - gap - w, cy - reach), (cx - gap, cy - reach), (cx - gap, cy + reach), (cx + gap, cy + reach),
+            (cx + gap, cy - reach), (cx + gap + w, cy - reach), (cx + gap + w, cy + reach + base),
+            (cx - gap - w, cy + reach + base)]
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_neighbour_around_the_grasp_point_is_measured_by_its_parts(seed: int) -> None:
+    """A neighbour whose band part lies on both sides of the grasp point (a U around it)
+    is as far as its nearer arm, not 0: its distance is GEOS's, and the nearest is the
+    per-polygon forms' nearest."""
+    rng = np.random.default_rng(400 + seed)
+    for _ in range(40):
+        others = [_notched(rng, 330.0 + rng.uniform(-3, 3), rng.uniform(-3, 3))]
+        others += [_blob(rng, 330.0 + rng.uniform(-60, 60), rng.uniform(-60, 60)) for _ in range(int(rng.integers(0, 4)))]
+        x, y, band = 330.0, 0.0, float(rng.uniform(2, 20))
+        angle = float(rng.choice([0.0, rng.uniform(-20, 20)]))
+        side = geometry.neighbour_side(others, x, y, angle, band)
+        assert side == neighbour_side_ref(others, x, y, angle, band)
+        assert geometry.clear_shift(others, x, y, angle, band, side[1], 2.0, 30.0) == pytest.approx(
+            clear_shift_ref(others, x, y, angle, band, side[1], 2.0, 30.0), abs=2e-6)
+
+
+def test_band_moment_gives_the_centroid_of_the_part_in_the_band() -> None:
+    """pad_band's clip and moments against shapely's, on convex and concave pieces."""
+    rng = np.random.default_rng(500)
+    for k in range(200):
+        vs = _notched(rng, 0.0, 0.0) if k % 2 else _blob(rng, 0.0, 0.0)
+        x, y, angle = rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-180, 180)
+        lo = rng.uniform(-20, 10)
+        hi = lo + rng.uniform(1, 25)
+        part = _in_grasp_frame_ref(vs, x, y, angle).intersection(box(-_FAR_MM, lo, _FAR_MM, hi))
+        ring = np.array([*vs, vs[0]], dtype=float)
+        cosp, sinp = geometry._rotation(angle)
+        area2, moment6 = pad_band.band_moment(ring, x, y, cosp, sinp, lo, hi)
+        assert area2 / 2.0 == pytest.approx(part.area, rel=1e-9, abs=1e-9)
+        if part.area > 1e-6:
+            assert moment6 / (3.0 * area2) == pytest.approx(part.centroid.y, rel=1e-7, abs=1e-7)
+        row = pad_band.band_extents(ring, np.array([0, len(ring)]), x, y, cosp, sinp, lo, hi)[0]
+        assert bool(row[pad_band.HIT]) == (part.area > 0.0)
+        if part.area > 0.0:
+            assert (row[pad_band.U_MIN], row[pad_band.U_MAX]) == pytest.approx((part.bounds[0], part.bounds[2]), abs=1e-9)
 
 
 def face_pairs_ref(vertices):  # type: ignore[no-untyped-def]
