@@ -482,6 +482,22 @@ def clear_shift(
     return round(min(cap, need + margin), 6)
 
 
+def _hull_extent(points: Sequence[tuple[float, float]], x: float, y: float, angle_deg: float,
+                 lo: float, hi: float) -> tuple[float, float]:
+    """``(min u, max u)`` of the part of the points' convex hull in the band
+    ``lo <= v <= hi`` of the grasp frame (``(0, 0)`` if none).  That part is the hull of
+    the points inside the band and of the points where the hull's edges cross its lines;
+    every segment between two points lies in the hull and the edges are among them, so
+    the segments' crossings bound it as the edges' do."""
+    cosp, sinp = _rotation(angle_deg)
+    uv = [(cosp * (px - x) - sinp * (py - y), sinp * (px - x) + cosp * (py - y)) for px, py in points]
+    us = [u for u, v in uv if lo <= v <= hi]
+    for k, (u1, v1) in enumerate(uv):
+        for u2, v2 in uv[k + 1:]:
+            us += [u1 + (u2 - u1) * (c - v1) / (v2 - v1) for c in (lo, hi) if (v1 - c) * (v2 - c) < 0.0]
+    return (min(us), max(us)) if us else (0.0, 0.0)
+
+
 def face_protrusion(
     vertices: Vertices | Shapes, faces: Vertices, x: float, y: float, angle_deg: float, band_mm: float
 ) -> float:
@@ -504,15 +520,11 @@ def face_protrusion(
     ends = _points(faces, "face_protrusion: the faces")
     x, y, angle_deg = _number("x", x), _number("y", y), _number("angle_deg", angle_deg)
     band_mm = _band_mm(band_mm)
-    try:
-        hull = shapely.convex_hull(shapely.multipoints(ends))
-        body, reach = shapely.intersection(_in_grasp_frame([poly, hull], x, y, angle_deg), _band(band_mm))
-        if body.is_empty:
-            return 0.0
-        bmin, _, bmax, _ = body.bounds
-        hmin, _, hmax, _ = reach.bounds if not reach.is_empty else (0.0, 0.0, 0.0, 0.0)
-    except GEOSException as err:
-        raise GeometryError(f"face_protrusion: GEOS failed: {err}") from err
+    lo, hi = -band_mm / 2.0, band_mm / 2.0
+    _, bmin, bmax, _, _ = _extents([poly], x, y, angle_deg, lo, hi)[0]
+    if bmin > bmax:  # nothing of the object in the band
+        return 0.0
+    hmin, hmax = _hull_extent(ends, x, y, angle_deg, lo, hi)
     return round(max(0.0, bmax - hmax) + max(0.0, hmin - bmin), 6)
 
 

@@ -209,6 +209,35 @@ def test_band_moment_gives_the_centroid_of_the_part_in_the_band() -> None:
             assert (row[pad_band.U_MIN], row[pad_band.U_MAX]) == pytest.approx((part.bounds[0], part.bounds[2]), abs=1e-9)
 
 
+def face_protrusion_ref(vertices, faces, x, y, angle_deg, band_mm):  # type: ignore[no-untyped-def]
+    """face_protrusion by intersections with the band (from grasper/geometry.py at 4d7042b)."""
+    import shapely
+
+    hull = shapely.convex_hull(shapely.multipoints(faces))
+    body = _in_grasp_frame_ref(vertices, x, y, angle_deg).intersection(_band_ref(band_mm))
+    if body.is_empty:
+        return 0.0
+    moved = affinity.rotate(affinity.translate(hull, -x, -y), -angle_deg, origin=(0.0, 0.0))
+    reach = moved.intersection(_band_ref(band_mm))
+    bmin, _, bmax, _ = body.bounds
+    hmin, _, hmax, _ = reach.bounds if not reach.is_empty else (0.0, 0.0, 0.0, 0.0)
+    return round(max(0.0, bmax - hmax) + max(0.0, hmin - bmin), 6)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_face_protrusion_equals_its_intersection_form(seed: int) -> None:
+    """The object's and the faces' hull's extents in the band, on each face pair's grasp."""
+    rng = np.random.default_rng(600 + seed)
+    for _ in range(40):
+        vs = _notched(rng, 330.0, 0.0) if rng.random() < 0.3 else _blob(rng, 330.0, 0.0)
+        for fi, fj, _a, _o, _s, gx, gy, gangle in geometry.face_pairs(vs)[:6]:
+            n = len(vs)
+            faces = [vs[fi - 1], vs[fi % n], vs[fj - 1], vs[fj % n]]
+            band = float(rng.choice([20.0, rng.uniform(2, 30)]))
+            got = geometry.face_protrusion(vs, faces, gx, gy, gangle, band)
+            assert got == pytest.approx(face_protrusion_ref(vs, faces, gx, gy, gangle, band), abs=2e-6)
+
+
 def face_pairs_ref(vertices):  # type: ignore[no-untyped-def]
     """face_pairs one pair at a time (verbatim from grasper/geometry.py at bf2737f)."""
     import math
