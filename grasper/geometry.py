@@ -36,7 +36,16 @@ from shapely.errors import GEOSException
 from shapely.geometry import LineString, Polygon, box
 
 from grasper.errors import GeometryError
-from grasper.pad_band import HIT, U_MAX, U_MIN, V_MAX, V_MIN, band_extents, band_moment
+from grasper.geometry_kernels import (
+    HIT,
+    U_MAX,
+    U_MIN,
+    V_MAX,
+    V_MIN,
+    band_extents,
+    band_moment,
+    face_pair_rows,
+)
 
 __all__ = [
     "NO_NEIGHBOUR_MM",
@@ -132,7 +141,7 @@ def _in_grasp_frame(polygons: Sequence[Polygon], x: float, y: float, angle_deg: 
 
 @dataclass(frozen=True, eq=False, slots=True)
 class _Rings:
-    """Polygons' exterior rings as :func:`~grasper.pad_band.band_extents` takes them.
+    """Polygons' exterior rings as :func:`~grasper.geometry_kernels.band_extents` takes them.
 
     Attributes:
         polygons: The polygons (held, so the ids that key ``_RINGS`` stay theirs).
@@ -168,7 +177,7 @@ def _rings(polygons: Sequence[Polygon]) -> _Rings:
 
 def _extents(polygons: Sequence[Polygon], x: float, y: float, angle_deg: float,
              lo: float, hi: float) -> list[list[float]]:
-    """:func:`~grasper.pad_band.band_extents` of the polygons in the grasp frame of
+    """:func:`~grasper.geometry_kernels.band_extents` of the polygons in the grasp frame of
     ``(x, y, angle_deg)`` and the band ``lo <= v <= hi``: a row per polygon."""
     rings = _rings(polygons)
     cosp, sinp = _rotation(angle_deg)
@@ -560,38 +569,11 @@ def face_pairs(vertices: Vertices) -> list[tuple[int, int, float, float, float, 
 
 
 def _face_pair_rows(p: npt.NDArray[np.float64]) -> list[tuple[int, int, float, float, float, float, float, float]]:
-    """face_pairs' rows for the CCW vertices ``p`` (n, 2), every pair ``i < j`` at once: the
-    same arithmetic, operation for operation, as one pair at a time."""
-    a, b = p, np.roll(p, -1, axis=0)
-    d = np.stack([b[:, 1] - a[:, 1], a[:, 0] - b[:, 0]], axis=1)
-    nrm = d / np.hypot(d[:, 0], d[:, 1])[:, None]  # outward unit normals
-    i, j = np.triu_indices(len(p), k=1)
-    ni, nj = nrm[i], nrm[j]
-    dot = -(ni[:, 0] * nj[:, 0] + ni[:, 1] * nj[:, 1])
-    angle = np.degrees(np.arccos(np.clip(dot, -1.0, 1.0)))
-    w = nj - ni
-    wn = np.hypot(w[:, 0], w[:, 1])
-    with np.errstate(invalid="ignore", divide="ignore"):  # antiparallel normals only: angle >= 90, dropped
-        ux, uy = w[:, 0] / wn, w[:, 1] / wn
-    vx, vy = -uy, ux
-    ai, bi, aj, bj = a[i], b[i], a[j], b[j]
-    si = ((ai[:, 0] * ux + ai[:, 1] * uy) + (bi[:, 0] * ux + bi[:, 1] * uy)) / 2.0
-    sj = ((aj[:, 0] * ux + aj[:, 1] * uy) + (bj[:, 0] * ux + bj[:, 1] * uy)) / 2.0
-    sep = sj - si
-    pai, pbi = ai[:, 0] * vx + ai[:, 1] * vy, bi[:, 0] * vx + bi[:, 1] * vy
-    paj, pbj = aj[:, 0] * vx + aj[:, 1] * vy, bj[:, 0] * vx + bj[:, 1] * vy
-    lo = np.maximum(np.minimum(pai, pbi), np.minimum(paj, pbj))
-    hi = np.minimum(np.maximum(pai, pbi), np.maximum(paj, pbj))
-    overlap = np.maximum(0.0, hi - lo)
-    uc, vc = (si + sj) / 2.0, (lo + hi) / 2.0
-    gx, gy = uc * ux + vc * vx, uc * uy + vc * vy
-    gangle = np.degrees(np.arctan2(uy, ux))
-    gangle = np.where(gangle <= -90.0, gangle + 180.0, np.where(gangle > 90.0, gangle - 180.0, gangle))
-    keep = (angle < 90.0) & (sep > 0.0)
+    """face_pairs' rows for the CCW vertices ``p`` (n, 2), from the compiled kernel."""
+    ij, rows = face_pair_rows(p)
     # np.round scales, rounds half to even and divides back, as round(v, 6) does but for a
     # product within a rounding error of a half (none in 30,000 pieces' n-gons)
-    rows = np.round(np.stack([angle, overlap, sep, gx, gy, gangle], axis=1)[keep], 6).tolist()
-    return [(fi + 1, fj + 1, *r) for fi, fj, r in zip(i[keep].tolist(), j[keep].tolist(), rows, strict=True)]
+    return [(fi + 1, fj + 1, *r) for (fi, fj), r in zip(ij.tolist(), np.round(rows, 6).tolist(), strict=True)]
 
 
 def polygon_problem(vertices: Vertices) -> str:

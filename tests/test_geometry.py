@@ -13,7 +13,7 @@ import pytest
 from shapely import affinity
 from shapely.geometry import LineString, Polygon, box
 
-from grasper import geometry, pad_band
+from grasper import geometry, geometry_kernels
 
 _FAR_MM = 1.0e5
 
@@ -189,7 +189,7 @@ def test_a_neighbour_around_the_grasp_point_is_measured_by_its_parts(seed: int) 
 
 
 def test_band_moment_gives_the_centroid_of_the_part_in_the_band() -> None:
-    """pad_band's clip and moments against shapely's, on convex and concave pieces."""
+    """The kernels' clip, moments and extents against shapely's, on convex and concave pieces."""
     rng = np.random.default_rng(500)
     for k in range(200):
         vs = _notched(rng, 0.0, 0.0) if k % 2 else _blob(rng, 0.0, 0.0)
@@ -199,14 +199,14 @@ def test_band_moment_gives_the_centroid_of_the_part_in_the_band() -> None:
         part = _in_grasp_frame_ref(vs, x, y, angle).intersection(box(-_FAR_MM, lo, _FAR_MM, hi))
         ring = np.array([*vs, vs[0]], dtype=float)
         cosp, sinp = geometry._rotation(angle)
-        area2, moment6 = pad_band.band_moment(ring, x, y, cosp, sinp, lo, hi)
+        area2, moment6 = geometry_kernels.band_moment(ring, x, y, cosp, sinp, lo, hi)
         assert area2 / 2.0 == pytest.approx(part.area, rel=1e-9, abs=1e-9)
         if part.area > 1e-6:
             assert moment6 / (3.0 * area2) == pytest.approx(part.centroid.y, rel=1e-7, abs=1e-7)
-        row = pad_band.band_extents(ring, np.array([0, len(ring)]), x, y, cosp, sinp, lo, hi)[0]
-        assert bool(row[pad_band.HIT]) == (part.area > 0.0)
+        row = geometry_kernels.band_extents(ring, np.array([0, len(ring)]), x, y, cosp, sinp, lo, hi)[0]
+        assert bool(row[geometry_kernels.HIT]) == (part.area > 0.0)
         if part.area > 0.0:
-            assert (row[pad_band.U_MIN], row[pad_band.U_MAX]) == pytest.approx((part.bounds[0], part.bounds[2]), abs=1e-9)
+            assert (row[geometry_kernels.U_MIN], row[geometry_kernels.U_MAX]) == pytest.approx((part.bounds[0], part.bounds[2]), abs=1e-9)
 
 
 def face_protrusion_ref(vertices, faces, x, y, angle_deg, band_mm):  # type: ignore[no-untyped-def]

@@ -57,7 +57,7 @@ PLANNER_MODULES = frozenset({
     "grasper.executor",
     "grasper.explain",          # `grasper explain`'s report of a picture (the runner takes it)
     "grasper.geometry",         # scene.pl, domain.pl: foreign predicates
-    "grasper.pad_band",         # geometry's compiled kernel for the pad band
+    "grasper.geometry_kernels", # geometry's compiled kernels (pad band, face pairs)
     "grasper.kb",
     "grasper.kb_guard",         # kb_io.pl: checks a learned file before it is read
     "grasper.kb_lock",          # kb.py: the KB folder's learner lock
