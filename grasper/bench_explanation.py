@@ -162,25 +162,45 @@ class _MeteredPlanner:
         """GRASPER never learns from the scored outcome."""
 
 
-def planning_drift(*, trials: int = 200, seed: int = 1, clutter: str = "low") -> dict[str, float]:
+def planning_drift(*, trials: int = 200, seeds: Sequence[int] = (1, 2, 3),
+                   clutter: str = "low") -> dict[str, Any]:
     """Whether planning drifts over a long learning run (a fresh knowledge base): the
     medians of the last 50 trials against those of trials 20-69, of the planning wall
     time the trial loop records, of the explanation's thread CPU time and of the plans'
-    Prolog inferences."""
+    Prolog inferences.
+
+    One run per seed, one after another.  The two windows of a run hold different scenes,
+    so a run's ratio moves with its scene mix (and the machine's speed) by several per
+    cent; the headline figures pool the windows of every run (trials 20-69 of each against
+    the last 50 of each), and ``per_seed`` keeps each run's own."""
     if trials < 120:
         raise ValueError(f"`trials` must be >= 120, got {trials}")
-    with tempfile.TemporaryDirectory() as tmp:
-        cfg = RunConfig(trials=trials, seed=seed, clutter=clutter, kb_dir=Path(tmp), fresh=True, progress=False)
-        kb = KnowledgeBase(Path(tmp), fresh=True)
-        planner = _MeteredPlanner(kb)
-        with open_rig(cfg.rig()) as rig:
-            records = [guarded_trial(i, cfg, kb, planner, rig) for i in range(trials)]
-    out: dict[str, float] = {"trials": float(trials),
-                             "stored_plan_uses": float(sum(bool(r.from_stored_plan) for r in records))}
-    series = {"planning_ms": [r.timings_ms.get("planning", np.nan) for r in records],
-              "explanation_cpu_ms": planner.cpu_ms, "inferences": [float(i) for i in planner.inferences]}
-    for name, xs in series.items():
-        early, late = float(np.nanmedian(xs[20:70])), float(np.nanmedian(xs[-50:]))
+    if not seeds:
+        raise ValueError("`seeds` must name at least one seed")
+    pooled: dict[str, tuple[list[float], list[float]]] = {}
+    per_seed: list[dict[str, float]] = []
+    uses = 0
+    for seed in seeds:
+        with tempfile.TemporaryDirectory() as tmp:
+            cfg = RunConfig(trials=trials, seed=seed, clutter=clutter, kb_dir=Path(tmp), fresh=True, progress=False)
+            kb = KnowledgeBase(Path(tmp), fresh=True)
+            planner = _MeteredPlanner(kb)
+            with open_rig(cfg.rig()) as rig:
+                records = [guarded_trial(i, cfg, kb, planner, rig) for i in range(trials)]
+        uses += sum(bool(r.from_stored_plan) for r in records)
+        series = {"planning_ms": [r.timings_ms.get("planning", np.nan) for r in records],
+                  "explanation_cpu_ms": planner.cpu_ms, "inferences": [float(i) for i in planner.inferences]}
+        run: dict[str, float] = {"seed": float(seed)}
+        for name, xs in series.items():
+            early, late = pooled.setdefault(name, ([], []))
+            early += xs[20:70]
+            late += xs[-50:]
+            run[f"{name}_late_over_early"] = float(np.nanmedian(xs[-50:]) / np.nanmedian(xs[20:70]))
+        per_seed.append(run)
+    out: dict[str, Any] = {"trials": float(trials), "seeds": [float(s) for s in seeds],
+                           "stored_plan_uses": float(uses), "per_seed": per_seed}
+    for name, (early_xs, late_xs) in pooled.items():
+        early, late = float(np.nanmedian(early_xs)), float(np.nanmedian(late_xs))
         out[f"{name}_20_69"], out[f"{name}_last_50"], out[f"{name}_late_over_early"] = early, late, late / early
     return out
 
@@ -189,8 +209,9 @@ def explanation_figures(*, quick: bool = False, seed: int = 1) -> dict[str, Any]
     """What `grasper bench` reports of issue 11: GRASPER against Monte-Carlo, and the drift."""
     if quick:
         return {"vs_montecarlo": run_explanation_bench(seed=seed, trials=8, scenes=6, counts=(4, 16, 64)),
-                "drift": planning_drift(trials=120, seed=seed)}
-    return {"vs_montecarlo": run_explanation_bench(seed=seed), "drift": planning_drift(trials=200, seed=seed)}
+                "drift": planning_drift(trials=120, seeds=(seed,))}
+    return {"vs_montecarlo": run_explanation_bench(seed=seed),
+            "drift": planning_drift(trials=200, seeds=(seed, seed + 1, seed + 2))}
 
 
 def format_figures(report: dict[str, Any]) -> list[str]:
@@ -220,7 +241,9 @@ def format_figures(report: dict[str, Any]) -> list[str]:
         lines.append(f"{'planning drift over ' + format(drift['trials'], '.0f') + ' trials':48s} " + ", ".join(
             f"{name} {drift[name + '_20_69']:.1f} -> {drift[name + '_last_50']:.1f} "
             f"({drift[name + '_late_over_early']:.2f}x)"
-            for name in ("planning_ms", "explanation_cpu_ms", "inferences")) + " (trials 20-69 -> last 50)")
+            for name in ("planning_ms", "explanation_cpu_ms", "inferences")) + " (trials 20-69 -> last 50, "
+            + f"{len(drift.get('per_seed', [])) or 1} runs pooled; planning per run: "
+            + ", ".join(f"{r['planning_ms_late_over_early']:.2f}x" for r in drift.get("per_seed", [])) + ")")
     return lines
 
 
