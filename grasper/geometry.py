@@ -393,7 +393,9 @@ def neighbour_side(
     area2, moment6 = band_moment(rings.coords[rings.starts[k]:rings.starts[k + 1]], x, y,
                                  *_rotation(angle_deg), -band_mm / 2.0, band_mm / 2.0)
     su = 1 if (row[U_MIN] + row[U_MAX]) >= 0.0 else -1
-    sv = 1 if moment6 / (3.0 * area2) >= -_CENTRED_MM else -1  # the part's centroid's v
+    # the part's centroid's v; a part whose area rounds to 0 (a sliver at the band's edge)
+    # has no side either
+    sv = 1 if area2 <= 0.0 or moment6 / (3.0 * area2) >= -_CENTRED_MM else -1
     return (su, sv)
 
 
