@@ -499,14 +499,13 @@ def _hull_extent(points: Sequence[tuple[float, float]], x: float, y: float, angl
     ``lo <= v <= hi`` of the grasp frame (``(0, 0)`` if none).  That part is the hull of
     the points inside the band and of the points where the hull's edges cross its lines;
     every segment between two points lies in the hull and the edges are among them, so
-    the segments' crossings bound it as the edges' do."""
-    cosp, sinp = _rotation(angle_deg)
-    uv = [(cosp * (px - x) - sinp * (py - y), sinp * (px - x) + cosp * (py - y)) for px, py in points]
-    us = [u for u, v in uv if lo <= v <= hi]
-    for k, (u1, v1) in enumerate(uv):
-        for u2, v2 in uv[k + 1:]:
-            us += [u1 + (u2 - u1) * (c - v1) / (v2 - v1) for c in (lo, hi) if (v1 - c) * (v2 - c) < 0.0]
-    return (min(us), max(us)) if us else (0.0, 0.0)
+    the kernel's extents of those segments (each a two-vertex path) bound it."""
+    segments = np.array([(p, q) for k, p in enumerate(points) for q in points[k + 1:]], dtype=np.float64)
+    coords = np.ascontiguousarray(segments.reshape(-1, 2))
+    starts = np.arange(0, len(coords) + 1, 2, dtype=np.int64)
+    rows = band_extents(coords, starts, x, y, *_rotation(angle_deg), lo, hi)
+    umin, umax = float(rows[:, U_MIN].min()), float(rows[:, U_MAX].max())
+    return (umin, umax) if umin <= umax else (0.0, 0.0)
 
 
 def face_protrusion(

@@ -19,7 +19,7 @@ from grasper.calibration import CameraCalibration
 from grasper.rig import Rig, RigConfig
 from grasper.rtx.host.arm import RtxArm
 
-__all__ = ["SimCamera", "Picture", "open_simulated_rig", "simulated_picture", "SIM_REPLY_TIMEOUT_S"]
+__all__ = ["SimCamera", "Picture", "open_simulated_rig", "simulated_picture", "simulated_world", "SIM_REPLY_TIMEOUT_S"]
 
 SIM_REPLY_TIMEOUT_S = 2.0  # s: the emulated controller's replies are never late
 
@@ -90,12 +90,20 @@ class Picture:
     target_name: str
 
 
+def simulated_world(*, seed: int, trial: int, pieces: str = "train", clutter: str = "none",
+                    piece_size_mm: float = 60.0) -> Any:
+    """The simulated workcell `seed` with scene `trial` laid out (a ``grasper.sim.Workcell``;
+    the simulator's truth, for scoring and analysis)."""
+    from grasper.sim import Workcell
+
+    return Workcell(seed, pieces=_piece_pool(pieces, piece_size_mm), clutter=clutter, trial=trial)
+
+
 def simulated_picture(*, seed: int, trial: int, pieces: str = "train", clutter: str = "none",
                       piece_size_mm: float = 60.0) -> Picture:
     """The overhead picture of scene `trial` of simulated workcell `seed` (nothing moves)."""
-    from grasper.sim import Workcell
     from grasper.sim.camera import OverheadCamera
 
-    world = Workcell(seed, pieces=_piece_pool(pieces, piece_size_mm), clutter=clutter, trial=trial)
+    world = simulated_world(seed=seed, trial=trial, pieces=pieces, clutter=clutter, piece_size_mm=piece_size_mm)
     image, calibration = OverheadCamera(seed).capture(world.piece_outlines_mm(), frame=trial)
     return Picture(image, calibration, tuple(world.piece_names), world.target_name)
