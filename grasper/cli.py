@@ -29,6 +29,9 @@ def _add_run_options(p: argparse.ArgumentParser, *, trials: int) -> None:
                    help="knowledge base to read and write (default: the repo's kb/)")
     p.add_argument("--fresh", action="store_true", help="start that KB from the initial knowledge (learned files are set aside, not deleted)")
     p.add_argument("--no-learn", action="store_true", help="never refine: the paper's non-tuning runs (fixed baseline)")
+    p.add_argument("--no-hand-eye", action="store_true",
+                   help="neither use nor learn the workcell's camera-to-arm offset (grasper.hand_eye; by default a "
+                   "learning run puts each grasped piece back and looks again to learn it)")
     p.add_argument("--pieces", type=T.pieces, default="train", metavar="train|heldout|complex|DIR",
                    help="piece set: built-in training, held-out or complex set (thin limbs, deep concavities, "
                    "spirals, near-touching parts), or a folder of PNG silhouettes / JSON polygons")
@@ -104,6 +107,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--transfer-trials", type=T.count, metavar="N", help="trials of a transfer run (default: --trials)")
     p.add_argument("--baselines", type=T.choice_list(T.BASELINES, allow_all=True), default=(), metavar="NAME,...|all",
                    help="also run these design.md baselines: guaranteed, montecarlo, tabular, or all")
+    p.add_argument("--hand-eye-ablation", action="store_true",
+                   help="also run learning that neither uses nor learns the hand-eye offset (its own row)")
     p.add_argument("--piece-size", type=T.piece_size_mm, default=60.0, metavar="MM", help="longest side of imported pieces")
     p.add_argument("--workers", type=T.workers, default=0, metavar="N", help="worker processes (default: one per core)")
     p.add_argument("--json", type=T.output_file, default=RECORDINGS / "compare.json", metavar="FILE",

@@ -58,12 +58,12 @@ def closing_table(doc: dict[str, Any]) -> str:
 def _run(*, trials: int, seed: int, kb: Path, fresh: bool, learn: bool,
          pieces: str, clutter: str, json_path: Path | None, rerun_path: Path | None, piece_size: float = 60.0,
          port: str | None = None, images: Path | None = None, progress: bool = True,
-         method: str = "grasper") -> int:
+         method: str = "grasper", hand_eye: bool = True) -> int:
     from grasper.experiment import RunConfig, run_trials
 
     cfg = RunConfig(trials=trials, seed=seed, kb_dir=kb, fresh=fresh, learn=learn, pieces=pieces,
                     piece_size_mm=piece_size, clutter=clutter, json_path=json_path, rerun_path=rerun_path,
-                    port=port, images=images, progress=progress, method=method)
+                    port=port, images=images, progress=progress, method=method, hand_eye=hand_eye)
     try:
         result = run_trials(cfg)
     except RunAbortedError as err:
@@ -89,7 +89,7 @@ def trials(args: argparse.Namespace) -> int:
     return _run(trials=args.trials, seed=args.seed, kb=args.kb, fresh=args.fresh, learn=not args.no_learn,
                 pieces=args.pieces, clutter=args.clutter, json_path=args.json, rerun_path=args.rerun,
                 piece_size=args.piece_size, port=args.port, images=args.images, progress=not args.no_progress,
-                method=args.method)
+                method=args.method, hand_eye=not args.no_hand_eye)
 
 
 def demo(args: argparse.Namespace) -> int:
@@ -181,6 +181,7 @@ def compare(args: argparse.Namespace) -> int:
                             pieces=tuple(args.pieces),
                             transfer=None if args.transfer in ("none", "") else args.transfer,
                             transfer_trials=args.transfer_trials, baselines=baselines,
+                            hand_eye_ablation=args.hand_eye_ablation,
                             piece_size_mm=args.piece_size, workers=args.workers, progress=not args.no_progress)
         doc = run_compare(cfg)
     except (GrasperError, ValueError, OSError) as err:

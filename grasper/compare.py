@@ -46,6 +46,7 @@ __all__ = ["CompareConfig", "Cell", "cells_for", "run_compare", "summarize_rows"
 
 BASELINES = ("guaranteed", "montecarlo", "tabular")
 LEARNING = "grasper, learning"
+LEARNING_NO_HAND_EYE = "grasper, learning, no hand-eye offset"
 FIXED = "fixed (initial KB, no learning)"
 TRANSFER_LEARNED = "grasper, learned KB, no learning"
 TRANSFER_INITIAL = "fixed (initial KB, no learning)"
@@ -62,6 +63,7 @@ class CompareConfig:
     transfer: str | None = "heldout"  # piece set for the transfer rows (None: no transfer rows)
     transfer_trials: int | None = None  # default: `trials`
     baselines: tuple[str, ...] = ()
+    hand_eye_ablation: bool = False  # also learning that neither uses nor learns the hand-eye offset
     piece_size_mm: float = 60.0
     workers: int = 0  # 0: one per CPU core
     progress: bool = True
@@ -99,6 +101,7 @@ class Run:
     learn: bool
     method: str = "grasper"
     kb: str = "own"  # "own": the cell's KB as the previous run left it; "fresh": reset first
+    hand_eye: bool = True  # GRASPER uses (and, learning, learns) the workcell's hand-eye offset
 
 
 @dataclass(frozen=True, slots=True)
@@ -126,6 +129,9 @@ def cells_for(cfg: CompareConfig) -> list[Cell]:
                     learn.append(Run(TRANSFER_LEARNED, tg, cfg.transfer, clutter, cfg.n_transfer, False))
                     fixed.append(Run(TRANSFER_INITIAL, tg, cfg.transfer, clutter, cfg.n_transfer, False))
                 cells += [Cell(seed, tuple(learn)), Cell(seed, tuple(fixed))]
+                if cfg.hand_eye_ablation:
+                    cells.append(Cell(seed, (Run(LEARNING_NO_HAND_EYE, g, pieces, clutter, cfg.trials, True,
+                                                 kb="fresh", hand_eye=False),)))
                 for b in cfg.baselines:
                     runs = [Run(b, g, pieces, clutter, cfg.trials, True, method=b)]
                     if cfg.transfer:
@@ -157,7 +163,7 @@ def run_cell(cell: Cell, piece_size_mm: float = 60.0, progress: Any = None) -> l
         for run in cell.runs:
             cfg = RunConfig(trials=run.trials, seed=cell.seed, kb_dir=kb_dir, fresh=run.kb == "fresh",
                             learn=run.learn, pieces=run.pieces, piece_size_mm=piece_size_mm,
-                            clutter=run.clutter, method=run.method, progress=False)
+                            clutter=run.clutter, method=run.method, progress=False, hand_eye=run.hand_eye)
             on_trial = (lambda _r: progress.put(1)) if progress is not None else None
             result = run_trials(cfg, on_trial=on_trial)
             doc = result.document

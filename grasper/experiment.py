@@ -32,7 +32,8 @@ import numpy as np
 
 from grasper.atomic import AtomicOutput
 from grasper.errors import GrasperError, PlanningError, RunAbortedError
-from grasper.executor import Execution, Executor
+from grasper.executor import DESCENT_MAX_FORCE, Execution, Executor
+from grasper.hand_eye import HandEye
 from grasper.kb import KnowledgeBase, Plan, Refinement
 from grasper.kb_lock import KbLease, hold_kb
 from grasper.paths import PathError, check_output_path, check_writable_folder
@@ -73,6 +74,7 @@ class RunConfig:
     first_trial: int = 0
     serial_spacing_s: float = 0.008  # command spacing on a real port (the RTX's 8 ms rule)
     method: str = "grasper"  # or a baseline of design.md section 5: guaranteed, montecarlo, tabular
+    hand_eye: bool = True  # GRASPER: use (and, learning, learn) the workcell's hand-eye offset
 
     def __post_init__(self) -> None:
         if self.trials < 1:
@@ -237,9 +239,41 @@ def score(rig: Rig, record: TrialRecord) -> None:
         record.outcome = "no expectation violated" if record.success else "expectation violated"
 
 
+def look_again(rig: Rig, plan: Plan, hand_eye: HandEye, index: int, record: TrialRecord,
+               timings: dict[str, float]) -> None:
+    """After a grasp whose expectations all held: put the piece back, rest, look, learn the offset.
+
+    The arm ends at rest.  A look that fails (the arm, the camera, perception) is
+    recorded as the trial's ``hand_eye`` error and the trial's score stands; an error
+    that ends runs (the line is gone) propagates.
+    """
+    t0 = time.perf_counter()
+    ops = {op.name: dict(op.args) for op in plan.operators}
+    try:
+        grasp, descent, opening = ops["move_to"], ops["descend"], ops["open_to"]
+        rig.put_back(descent["z_mm"], opening["width_mm"], int(descent.get("max_force", DESCENT_MAX_FORCE)))
+        rig.to_rest()
+        picture = rig.look_again()
+        if picture is not None:
+            seen = perceive(*picture)
+            record.hand_eye = hand_eye.observe(index, seen, grasp["x_mm"], grasp["y_mm"], grasp["angle_deg"])
+    except Exception as err:  # noqa: BLE001 - recorded with the trial (see the docstring)
+        if getattr(err, "ends_run", False):
+            raise
+        logger.warning("trial %d: no hand-eye look: %s: %s", index, type(err).__name__, err)
+        record.hand_eye = {"error": f"{type(err).__name__}: {err}"}
+        rig.recover()
+    timings["hand_eye"] = _ms(t0)
+
+
 def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any, rig: Rig,
-              recorder: TrialRecorder | None = None) -> TrialRecord:
-    """Perceive -> explain -> execute (monitored) -> refine, scored; the arm then rests."""
+              recorder: TrialRecorder | None = None, hand_eye: HandEye | None = None) -> TrialRecord:
+    """Perceive -> explain -> execute (monitored) -> refine, scored; the arm then rests.
+
+    With ``hand_eye`` the perceived scene is moved by the workcell's offset before it is
+    explained, and in a learning run a grasp whose expectations all held is followed by
+    a put-back look (:func:`look_again`).
+    """
     t_start = time.perf_counter()
     physics0 = rig.physics_s()
     timings: dict[str, float] = {}
@@ -248,6 +282,8 @@ def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any
     record = TrialRecord(index=index, piece=piece, scene=scene | {"clutter": cfg.clutter} if scene else {},
                          success=False, outcome="")
     image, calibration, seen = perceive_scene(rig, timings)
+    if hand_eye is not None:
+        seen = hand_eye.correct(seen)
     plan: Plan | None = None
     execution: Execution | None = None
     refinement: Refinement | None = None
@@ -263,8 +299,11 @@ def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any
             refinement = refine(kb, plan, index, record, timings)
         score(rig, record)
         planner.observe(plan, record.success)  # only the tabular baseline learns from outcomes
+        if hand_eye is not None and cfg.learn and record.violation is None:
+            look_again(rig, plan, hand_eye, index, record, timings)  # it leaves the arm at rest
     t0 = time.perf_counter()
-    rig.to_rest()
+    if "hand_eye" not in timings:
+        rig.to_rest()
     timings["rest"] = _ms(t0)
     timings["total"] = _ms(t_start)
     if physics0 is not None:  # the simulator's physics (MuJoCo stepping) within the trial
@@ -286,7 +325,7 @@ def _safely(what: str, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Non
 
 
 def guarded_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any, rig: Rig,
-                  recorder: TrialRecorder | None = None) -> TrialRecord:
+                  recorder: TrialRecorder | None = None, hand_eye: HandEye | None = None) -> TrialRecord:
     """:func:`one_trial`; an error inside it is recorded as the trial's own and the arm rested.
 
     Any error from perception, the planner, the geometry or the executor ends only its
@@ -294,7 +333,7 @@ def guarded_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner:
     serial line is gone, the KB cannot be written) propagate and end the run.
     """
     try:
-        return one_trial(index, cfg, kb, planner, rig, recorder)
+        return one_trial(index, cfg, kb, planner, rig, recorder, hand_eye)
     except Exception as err:  # noqa: BLE001 - recorded, not swallowed: see the docstring
         if getattr(err, "ends_run", False):
             raise
@@ -367,6 +406,7 @@ def run_trials(cfg: RunConfig, *, on_trial: Callable[[TrialRecord], None] | None
 
 def _run(cfg: RunConfig, kb: KnowledgeBase | None, on_trial: Callable[[TrialRecord], None] | None) -> RunResult:
     planner = make_planner(cfg, kb)
+    hand_eye = HandEye(kb, cfg.rig().workcell) if kb is not None and cfg.hand_eye else None
     rerun_out = None
     if cfg.rerun_path is not None:
         Path(cfg.rerun_path).parent.mkdir(parents=True, exist_ok=True)
@@ -381,13 +421,16 @@ def _run(cfg: RunConfig, kb: KnowledgeBase | None, on_trial: Callable[[TrialReco
         with open_rig(cfg.rig()) as rig:
             for index in range(cfg.first_trial, cfg.first_trial + cfg.trials):
                 try:
-                    record = guarded_trial(index, cfg, kb, planner, rig, recorder)
+                    record = guarded_trial(index, cfg, kb, planner, rig, recorder, hand_eye)
                 except GrasperError as err:  # ends_run: the line or the KB is gone
                     aborted = f"trial {index}: {type(err).__name__}: {err}"
                     logger.error("run stopped at %s", aborted)
                     break
                 records.append(record)
                 if recorder is not None:
+                    if record.hand_eye is not None:
+                        _safely(f"trial {index}: the rerun hand-eye offset", recorder.log_hand_eye, index,
+                                record.hand_eye)
                     rate = rolling_rate([r.success for r in records])[-1]
                     _safely(f"trial {index}: the rerun outcome", recorder.log_outcome, index, record.success,
                             rate, f"trial {index} {record.piece}: {record.outcome}")

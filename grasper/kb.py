@@ -433,6 +433,33 @@ class KnowledgeBase:
         return (f"{what} of trial {trial} could not be saved to {self.learned_file}: {err}. "
                 f"{self.learned_file.name} keeps what was saved before")
 
+    def hand_eye_looks(self, workcell: str) -> list[tuple[int, float, float]]:
+        """The put-back looks this KB holds for ``workcell`` (:mod:`grasper.hand_eye`), as
+        ``(trial, axis_deg, offset_mm)`` in the order they were taken."""
+        d = _call("atom_string(_W, W), findall([_T, _A, _M], grasper_hand_eye:hand_eye_look(_W, _T, _A, _M), Ls)",
+                  {"W": str(workcell)})
+        return [(int(t), float(a), float(m)) for t, a, m in d["Ls"]]
+
+    def save_hand_eye(self, workcell: str, looks: Sequence[tuple[int, float, float]],
+                      offset: tuple[float, float, int]) -> Path:
+        """Make ``looks`` and ``offset`` ``(dx_mm, dy_mm, used)`` ``workcell``'s and write the
+        KB's ``hand_eye.pl`` (atomically).
+
+        Raises:
+            LearnedSaveError: the file could not be written (it keeps what it held).
+        """
+        rows = [[int(t), float(a), float(m)] for t, a, m in looks]
+        dx, dy, used = offset
+        try:
+            self._hold()
+            d = _call("grasper_hand_eye:hand_eye_record(Dir, W, Looks, [Dx, Dy, N], File)",
+                      {"Dir": str(self.kb_dir), "W": str(workcell), "Looks": rows,
+                       "Dx": float(dx), "Dy": float(dy), "N": int(used)})
+        except (TheoryError, OSError) as err:
+            raise LearnedSaveError(f"the hand-eye look of workcell {workcell} could not be saved to "
+                                   f"{self.kb_dir / 'hand_eye.pl'}: {err}; the file keeps what it held") from err
+        return Path(d["File"])
+
     def preferences(self) -> list[Preference]:
         """Every learned preference with its origin."""
         ps = _call("grasper_bridge:kb_preferences(Ps)")["Ps"]

@@ -65,6 +65,7 @@ class TrialRecord:
     refused: str | None = None
     unexplained: bool = False  # a violation no test within its error bound explains: nothing tuned
     error: str | None = None  # an error inside the trial ("Type: message"); the run went on
+    hand_eye: dict[str, Any] | None = None  # the put-back look after the grasp (grasper.hand_eye), if one was taken
     timings_ms: dict[str, float] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:

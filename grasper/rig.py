@@ -63,7 +63,9 @@ REST_OPENING_MM = 0.0  # the gripper at rest: fully closed (see the module doc)
 class Camera(Protocol):
     """An overhead camera: a picture and the nominal calibration the planner uses.
 
-    A camera may also have ``new_scene(index)``, told which scene it looks at next.
+    A camera may also have ``new_scene(index)``, told which scene it looks at next, and
+    ``look_again()``, another picture of the scene as it is now (a live camera; frames
+    recorded for the trials have none).
     """
 
     def capture(self) -> tuple[np.ndarray, CameraCalibration]: ...
@@ -89,6 +91,12 @@ class RigConfig:
     images: Path | None = None
     first_trial: int = 0
     serial_spacing_s: float = 0.008  # command spacing on a real port (the RTX's 8 ms rule)
+
+    @property
+    def workcell(self) -> str:
+        """The workcell's name in what it learns about itself (:mod:`grasper.hand_eye`): its
+        arm's port, or the simulated workcell's seed."""
+        return f"rtx {self.port}" if self.port is not None else f"simulated workcell {self.seed}"
 
 
 class ImageFolderCamera:
@@ -149,6 +157,23 @@ class Rig:
             return None
         o = self.world.score()
         return Outcome(bool(o.success), str(o.reason))
+
+    def put_back(self, z_mm: float, width_mm: float, max_force: int) -> None:
+        """Lower what the pads hold back to the table (the tips to ``z_mm``, where it was
+        grasped), release it to ``width_mm`` and rise to the safe height: the piece lies
+        where the pads centred it.
+
+        Raises:
+            ArmError: the arm could not do it (the line or the arm is at fault).
+        """
+        self.arm.descend(z_mm, max_force=max_force)
+        self.arm.open_to(min(max(width_mm, 0.0), GRIPPER_MAX_OPENING_MM))
+        self.arm.lift(SAFE_HEIGHT_MM)
+
+    def look_again(self) -> tuple[np.ndarray, CameraCalibration] | None:
+        """Another picture of the scene as it is now; None if the camera cannot take one."""
+        look = getattr(self.camera, "look_again", None)
+        return look() if callable(look) else None
 
     def to_rest(self) -> None:
         """Bring the arm to the rest state of the module doc (rise, open, park, close).

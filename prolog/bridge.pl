@@ -25,6 +25,7 @@
               [preference_intervals/3, quality_samples/5,
                quality_breakpoints/3, eval_expr/5]).
 :- use_module(grasper_prolog(store)).
+:- use_module(grasper_prolog(hand_eye), [hand_eye_file/2, hand_eye_open/3]).
 :- use_module(grasper_prolog(repl)).
 :- use_module(grasper_prolog(tune), [suspect_ranking_lines/2]).
 
@@ -48,13 +49,16 @@ theory_(grasper_domain).
 %!  kb_open(+KbDir, +DomainFile, +Fresh:boolean, -Info:dict) is det.
 %
 %   Load the domain theory from DomainFile (once per process) and the
-%   learned knowledge of KbDir; with Fresh `true` the learned file is set
-%   aside first.  Info has `learned_file` and `kept_as` (or `none`).
+%   learned knowledge of KbDir, with its workcells' hand-eye offsets
+%   (grasper_hand_eye); with Fresh `true` both files are set aside first.
+%   Info has `learned_file` and `kept_as` (or `none`), `hand_eye_file`
+%   and `hand_eye_kept_as`.
 %
 %   @error permission_error(load, domain_theory, DomainFile) if another
 %          domain file is loaded in this process already.
 
-kb_open(Dir, DomainFile, Fresh, py{learned_file: F, kept_as: Kept}) :-
+kb_open(Dir, DomainFile, Fresh, py{learned_file: F, kept_as: Kept,
+                                   hand_eye_file: HF, hand_eye_kept_as: HKept}) :-
     must_be(atom, Dir), must_be(atom, DomainFile), must_be(boolean, Fresh),
     load_domain_(DomainFile),
     theory_(T),
@@ -63,7 +67,9 @@ kb_open(Dir, DomainFile, Fresh, py{learned_file: F, kept_as: Kept}) :-
     (   Fresh == true
     ->  learned_fresh(T, Dir, Kept0), kept_(Kept0, Kept)
     ;   learned_load(T, Dir), Kept = none
-    ).
+    ),
+    hand_eye_file(Dir, HF0), atom_string(HF0, HF),
+    hand_eye_open(Dir, Fresh, HKept0), kept_(HKept0, HKept).
 
 kept_(none, @(none)) :- !.
 kept_(K, S) :- atom_string(K, S).

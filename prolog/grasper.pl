@@ -16,6 +16,7 @@
 :- use_module(grasper_prolog(plan), []).
 :- use_module(grasper_prolog(messages), []).
 :- use_module(grasper_prolog(store), []).
+:- use_module(grasper_prolog(hand_eye), []).   % before repl, which lists its facts
 :- use_module(grasper_prolog(repl), []).
 :- use_module(grasper_prolog(bridge), []).
 :- use_module(grasper_prolog(toplevel), []).

@@ -8,10 +8,13 @@
             proof/1,                    % +PlanId
             tuning/0,                   % the latest tuning proof
             tuning/1,                   % +TuningId
-            trials/0                    % the trial records loaded with --records
+            trials/0,                   % the trial records loaded with --records
+            hand_eye/0                  % each workcell's learned camera-to-arm offset
           ]).
 :- use_module(library(lists), [last/2]).
+:- use_module(library(aggregate), [aggregate_all/3]).
 :- use_module(grasper_prolog(plan), [plan_record/6, tuning_record/4]).
+:- use_module(grasper_prolog(hand_eye), [hand_eye_offset/4, hand_eye_look/4]).
 :- use_module(grasper_prolog(repl),
               [ show_proof/1, show_tuning/1, show_preferences/2, show_rules/2 ]).
 
@@ -27,7 +30,7 @@ latest explanation and tuning proof, and the trial records of a run.
 ```
 ?- prefs(opening_width).
 ?- rules(grasp_faces).
-?- proof.  tuning.  trials.
+?- proof.  tuning.  trials.  hand_eye.
 ```
 */
 
@@ -42,7 +45,7 @@ help_grasper :-
     atomic_list_concat(Ps, ', ', PsText),
     print_message(informational, format(
         "GRASPER: prefs, prefs(P), rules(P) for P in ~w;~n\c
-         proof, proof(PlanId), tuning, tuning(Id), trials", [PsText])).
+         proof, proof(PlanId), tuning, tuning(Id), trials, hand_eye", [PsText])).
 
 %!  prefs is det.
 %
@@ -83,3 +86,17 @@ trials :-
            print_message(informational,
                          format("trial ~w ~w success=~w violation=~w tuned=~w",
                                 [I, Piece, Ok, V, Tuned]))).
+
+%!  hand_eye is det.
+%
+%   Print each workcell's learned camera-to-arm offset (grasper_hand_eye)
+%   and how many of its put-back looks it was fitted to.
+hand_eye :-
+    (   hand_eye_offset(_, _, _, _)
+    ->  forall(hand_eye_offset(W, Dx, Dy, N),
+               ( aggregate_all(count, hand_eye_look(W, _, _, _), K),
+                 print_message(informational,
+                               format("workcell ~w: add (~2f, ~2f) mm to what the camera sees \c
+                                       (fitted to ~d of its ~d looks)", [W, Dx, Dy, N, K])) ))
+    ;   print_message(informational, format("no hand-eye offset learned yet", []))
+    ).

@@ -235,6 +235,7 @@ class OverheadCamera:
         *,
         thickness_mm: float = PIECE_THICKNESS_MM,
         frame: int | None = None,
+        view: int = 0,
     ) -> tuple[npt.NDArray[np.uint8], CameraCalibration]:
         """Take one picture of the pieces.
 
@@ -245,6 +246,9 @@ class OverheadCamera:
             frame: Fixes the picture's pixel noise by ``(seed, frame)`` (the trial index, so
                 a scene looks the same whatever was captured before); by default the
                 n-th capture's noise is fixed by ``(seed, n)``.
+            view: With ``frame``, the scene's n-th look (0: the first, the planning view;
+                1: the look after a grasp put the piece back, :mod:`grasper.hand_eye`),
+                each with its own pixel noise.
 
         Returns:
             ``(image, calibration)``: the (H,W) uint8 grayscale picture and the *nominal*
@@ -259,7 +263,10 @@ class OverheadCamera:
         polys = [_checked_outline(o, i) for i, o in enumerate(outlines_mm)]
         if frame is not None and (not isinstance(frame, int) or frame < 0):
             raise ValueError(f"frame must be an int >= 0, got {frame!r}")
-        rng = np.random.default_rng([self._seed, 1, self._captures if frame is None else frame])
+        if not isinstance(view, int) or view < 0:
+            raise ValueError(f"view must be an int >= 0, got {view!r}")
+        key = [self._seed, 1, self._captures if frame is None else frame] + ([view] if view else [])
+        rng = np.random.default_rng(key)
         self._captures += 1
         n = self._noise
         greys = rng.uniform(n.piece_grey_min, n.piece_grey_max, size=len(polys))

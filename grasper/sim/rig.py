@@ -40,6 +40,10 @@ class SimCamera:
     def capture(self) -> tuple[np.ndarray, CameraCalibration]:
         return self.camera.capture(self.world.piece_outlines_mm(), frame=self.frame)
 
+    def look_again(self) -> tuple[np.ndarray, CameraCalibration]:
+        """The scene as it lies now (after a grasp put its piece back), with its own pixel noise."""
+        return self.camera.capture(self.world.piece_outlines_mm(), frame=self.frame, view=1)
+
 
 def _piece_pool(pieces: str, piece_size_mm: float) -> Any:
     from grasper.sim import load_pieces

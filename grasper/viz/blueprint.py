@@ -5,7 +5,7 @@ cursor when it is paused), with the camera, the trial's readings, the text of it
 the quality functions and the success curve in view at once::
 
     | camera + fingers     | readings (mm)             | explanation (text) | tuning (text) |
-    |                      | readings (force)          |   | graphs | readings over run |
+    |                      | readings (force)          |   | graphs | readings | hand-eye |
     | success, tunings     | quality: one per parameter| trial log                          |
 
 The 2-D plots have fixed visual bounds (:func:`grasper.viz.plot2d.visual_bounds`), the proof
@@ -85,6 +85,7 @@ def default_blueprint(parameters: Sequence[Any] = ()) -> rrb.Blueprint:
         _graph_view(paths.EXPLANATION_GRAPH, "Explanation (graph)", _GRAPH_BOUNDS),
         _graph_view(paths.TUNING_GRAPH, "Tuning proof (graph)", None),
         rrb.TimeSeriesView(origin=paths.READINGS_RUN, name="Readings over the run (sim_time)"),
+        rrb.TimeSeriesView(origin=paths.HAND_EYE, name="Hand-eye offset learned (mm) over the trials"),
         active_tab=EXPLANATION_TEXT_TAB,
     )
     return rrb.Blueprint(

@@ -14,6 +14,7 @@ They follow the data flow, perception -> plan -> execution -> refinement::
     quality/<parameter>/**                          one plot per parameter of the theory
     metrics/success|failure|success_rate            the learning curve
     metrics/tuning/<parameter>/<direction>          a marker at each tuning
+    hand_eye/dx_mm, hand_eye/dy_mm                  the workcell's learned camera-to-arm offset
     log                                             one line per trial
 
 Per-trial entities are logged (or cleared) at every trial, so nothing shown is stale.
@@ -25,7 +26,7 @@ __all__ = [
     "CAMERA", "IMAGE", "CONTOURS", "NGONS", "FACE_PAIRS", "PLANNED_APPROACH", "PLANNED_GRIP",
     "ACTUAL_GRIP", "CAMERA_LEGEND", "READINGS_MM", "READINGS_FORCE", "READINGS_RUN",
     "EXPLANATION_GRAPH", "EXPLANATION_TEXT", "TUNING_GRAPH", "TUNING_TEXT", "QUALITY",
-    "METRICS", "SUCCESS", "FAILURE", "SUCCESS_RATE", "LOG", "quality", "tuning_marker",
+    "METRICS", "SUCCESS", "FAILURE", "SUCCESS_RATE", "HAND_EYE", "LOG", "quality", "tuning_marker",
     "readings_plot",
 ]
 
@@ -50,6 +51,7 @@ METRICS = "/metrics"
 SUCCESS = "/metrics/success"
 FAILURE = "/metrics/failure"
 SUCCESS_RATE = "/metrics/success_rate"
+HAND_EYE = "/hand_eye"
 LOG = "/log"
 
 

@@ -127,6 +127,14 @@ class TrialRecorder:
             self.rec.log(paths.LOG, rr.TextLog(f"trial {trial}: tuned {t['parameter']} ({t['direction']})",
                                                level=rr.TextLogLevel.INFO))
 
+    def log_hand_eye(self, trial: int, look: Mapping[str, Any]) -> None:
+        """The workcell's hand-eye offset after this trial's put-back look (grasper.hand_eye)."""
+        if "fitted_mm" not in look:
+            return
+        self.set_trial(trial)
+        for axis, value in zip(("dx_mm", "dy_mm"), look["fitted_mm"], strict=True):
+            self.rec.log(f"{paths.HAND_EYE}/{axis}", rr.Scalars(float(value)))
+
     def log_outcome(self, trial: int, success: bool, rolling_rate: float, text: str) -> None:
         """The trial's point on the learning curve and its log line; a trial that had no plan
         (refused, or an error) clears what an earlier trial showed."""

@@ -58,6 +58,7 @@ PLANNER_MODULES = frozenset({
     "grasper.explain",          # `grasper explain`'s report of a picture (the runner takes it)
     "grasper.geometry",         # scene.pl, domain.pl: foreign predicates
     "grasper.geometry_kernels", # geometry's compiled kernels (pad band, face pairs)
+    "grasper.hand_eye",         # the camera-to-arm offset learned from put-back looks
     "grasper.kb",
     "grasper.kb_guard",         # kb_io.pl: checks a learned file before it is read
     "grasper.kb_lock",          # kb.py: the KB folder's learner lock
