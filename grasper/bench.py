@@ -92,10 +92,11 @@ def bench_configs(*, quick: bool, seeds: tuple[int, ...], workers: int = 0) -> d
     baselines = () if quick else BASELINES
     return {
         "low clutter": CompareConfig(seeds=seeds, trials=n, clutter=("low",), pieces=("train",), transfer="heldout",
-                                     transfer_trials=n_transfer, baselines=baselines, workers=workers),
+                                     transfer_trials=n_transfer, baselines=baselines, workers=workers,
+                                     hand_eye_ablation=not quick),
         "high clutter": CompareConfig(seeds=seeds, trials=n_clutter, clutter=("high",), pieces=("train",),
                                       transfer="complex", transfer_trials=n_complex, baselines=baselines,
-                                      workers=workers),
+                                      workers=workers, hand_eye_ablation=not quick),
     }
 
 

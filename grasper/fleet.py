@@ -8,7 +8,9 @@ executes and scores there and asks the owner to plan, to check each monitored ex
 and, after a violation, to refine.  The owner's calls run one at a time, each whole (the
 scene is asserted and planned in one call, and asserted again before that plan's
 refinement), so every preference is posted through ``post_preference/7`` and its
-consistency conditions decide a conflict with what other workcells learned; nothing
+consistency conditions decide a conflict with what other workcells learned.  Each
+workcell's hand-eye offset (:mod:`grasper.hand_eye`) is its own: its looks are kept in the
+shared KB's ``hand_eye.pl`` under the workcell's name, through the owner too.  Nothing
 learned is written anywhere else, so nothing is lost, and every plan is made with what the
 whole fleet has learned up to then.
 """
@@ -68,6 +70,14 @@ class KbOwner:
                          "preferences": len(self.kb.preferences())})
         return refinement
 
+    def hand_eye_looks(self, workcell: str) -> list[tuple[int, float, float]]:
+        return self.kb.hand_eye_looks(workcell)
+
+    def save_hand_eye(self, workcell: str, looks: list[tuple[int, float, float]],
+                      offset: tuple[float, float, int]) -> str:
+        """A workcell's hand-eye looks and offset, into the shared KB's file (each workcell its own)."""
+        return str(self.kb.save_hand_eye(workcell, looks, offset))
+
     def events(self) -> list[dict[str, Any]]:
         return list(self.log)
 
@@ -112,22 +122,30 @@ class _RemoteKb:
     def preferences(self) -> list[Any]:
         return self._get(self.owner.preferences.remote())
 
+    def hand_eye_looks(self, workcell: str) -> list[tuple[int, float, float]]:
+        return self._get(self.owner.hand_eye_looks.remote(workcell))
+
+    def save_hand_eye(self, workcell: str, looks: Any, offset: tuple[float, float, int]) -> str:
+        return self._get(self.owner.save_hand_eye.remote(workcell, list(looks), tuple(offset)))
+
 
 def _workcell(owner: Any, seed: int, trials: int, clutter: str, pieces: str, piece_size_mm: float) -> list[dict]:
     """One workcell's trials against the shared KB; each record with the time it ended."""
     from dataclasses import asdict
 
     from grasper.experiment import RunConfig, guarded_trial, open_rig
+    from grasper.hand_eye import HandEye
 
     logging.basicConfig(level=logging.ERROR)
     cfg = RunConfig(trials=trials, seed=seed, kb_dir=Path("."), learn=True, pieces=pieces,
                     piece_size_mm=piece_size_mm, clutter=clutter, progress=False)
     kb = _RemoteKb(owner, seed)
+    hand_eye = HandEye(kb, cfg.rig().workcell)  # the workcell's own offset, kept in the shared KB's file
     out = []
     with open_rig(cfg.rig()) as rig:
         for index in range(trials):
             kb.index = index
-            record = guarded_trial(index, cfg, kb, kb, rig)  # type: ignore[arg-type]
+            record = guarded_trial(index, cfg, kb, kb, rig, hand_eye=hand_eye)  # type: ignore[arg-type]
             out.append(asdict(record) | {"workcell": seed, "ended": time.time()})
     return out
 

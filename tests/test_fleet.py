@@ -55,6 +55,15 @@ def test_two_workcells_share_one_kb_and_lose_nothing(tmp_path: Path) -> None:
             shared |= bool(learned_by - {e["trial"].split("-")[0]})
     assert shared, "no plan came after the other workcell had learned: pick-up was not exercised"
 
+    # each workcell's hand-eye looks (after its grasps that held) in the shared KB, under its own name
+    kb = KnowledgeBase(kb_dir)
+    looked = 0
+    for w in (1, 2):
+        looks = [r["hand_eye"] for r in records if r["workcell"] == w and r["hand_eye"] and r["hand_eye"]["look_mm"]]
+        assert len(kb.hand_eye_looks(f"simulated workcell {w}")) == len(looks)
+        looked += len(looks)
+    assert looked, "no workcell looked again after a grasp: the hand-eye path was not exercised"
+
     assert doc["alone_workcell"] == 1
     fleet, alone = doc["summary"]["fleet"], doc["summary"]["alone"]
     assert fleet["trials"] == 8 and alone["trials"] == 4
