@@ -499,7 +499,7 @@ def timing_summary(doc: dict[str, Any], row: str = LEARNING) -> dict[str, dict[s
 
     out: dict[str, dict[str, float]] = {}
     trials = [t for r in doc["runs"] if r["row"] == row for t in r["trials"]]
-    for key in ("capture", "perception", "explanation", "planning", "execution", "tuning", "rest", "total",
+    for key in ("capture", "perception", "explanation", "planning", "execution", "tuning", "hand_eye", "rest", "total",
                 "physics"):
         xs = [t["timings_ms"][key] for t in trials if key in t.get("timings_ms", {})]
         if xs:

@@ -125,14 +125,15 @@ def open_rig(cfg: RigConfig, *, line: str = "in-process") -> Iterator[Rig]:
 def explain_scene(*, seed: int, trial: int, kb_dir: Path, pieces: str = "train", clutter: str = "none",
                   piece_size_mm: float = 60.0) -> str:
     """`grasper explain`: the explanation report (:func:`grasper.explain.explain_picture`) of
-    scene `trial` of workcell `seed`, taken with the simulated camera (nothing is executed)."""
+    scene `trial` of workcell `seed`, taken with the simulated camera (nothing is executed),
+    moved by the workcell's hand-eye offset if the KB holds one."""
     from grasper.explain import explain_picture
     from grasper.sim.rig import simulated_picture
 
     shot = simulated_picture(seed=seed, trial=trial, pieces=pieces, clutter=clutter, piece_size_mm=piece_size_mm)
     scene = (f"scene: workcell seed {seed}, trial {trial}, pieces {', '.join(shot.piece_names)} "
              f"(target {shot.target_name}), clutter {clutter}")
-    return explain_picture(shot.image, shot.calibration, kb_dir, scene)
+    return explain_picture(shot.image, shot.calibration, kb_dir, scene, workcell=RigConfig(seed=seed).workcell)
 
 
 def _ms(t0: float) -> float:
@@ -252,7 +253,9 @@ def look_again(rig: Rig, plan: Plan, hand_eye: HandEye, index: int, record: Tria
     try:
         grasp, descent, opening = ops["move_to"], ops["descend"], ops["open_to"]
         rig.put_back(descent["z_mm"], opening["width_mm"], int(descent.get("max_force", DESCENT_MAX_FORCE)))
-        rig.to_rest()
+        t_rest = time.perf_counter()
+        rig.to_rest()  # out of the camera's view
+        timings["rest"] = _ms(t_rest)
         picture = rig.look_again()
         if picture is not None:
             seen = perceive(*picture)
@@ -263,7 +266,7 @@ def look_again(rig: Rig, plan: Plan, hand_eye: HandEye, index: int, record: Tria
         logger.warning("trial %d: no hand-eye look: %s: %s", index, type(err).__name__, err)
         record.hand_eye = {"error": f"{type(err).__name__}: {err}"}
         rig.recover()
-    timings["hand_eye"] = _ms(t0)
+    timings["hand_eye"] = _ms(t0) - timings.setdefault("rest", 0.0)  # the put-back and the look
 
 
 def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any, rig: Rig,
@@ -301,10 +304,10 @@ def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any
         planner.observe(plan, record.success)  # only the tabular baseline learns from outcomes
         if hand_eye is not None and cfg.learn and record.violation is None:
             look_again(rig, plan, hand_eye, index, record, timings)  # it leaves the arm at rest
-    t0 = time.perf_counter()
-    if "hand_eye" not in timings:
+    if "rest" not in timings:
+        t0 = time.perf_counter()
         rig.to_rest()
-    timings["rest"] = _ms(t0)
+        timings["rest"] = _ms(t0)
     timings["total"] = _ms(t_start)
     if physics0 is not None:  # the simulator's physics (MuJoCo stepping) within the trial
         timings["physics"] = 1000.0 * (float(rig.physics_s() or 0.0) - physics0)

@@ -12,6 +12,7 @@ import numpy as np
 
 from grasper.calibration import CameraCalibration
 from grasper.errors import PlanningError
+from grasper.hand_eye import HandEye
 from grasper.kb import KnowledgeBase
 from grasper.perception import perceive
 from grasper.rig import REST_OPENING_MM
@@ -19,8 +20,13 @@ from grasper.rig import REST_OPENING_MM
 __all__ = ["explain_picture"]
 
 
-def explain_picture(image: np.ndarray, calibration: CameraCalibration, kb_dir: Path, scene: str) -> str:
-    """The explanation report of the picture (nothing is executed); `scene` is its first line."""
+def explain_picture(image: np.ndarray, calibration: CameraCalibration, kb_dir: Path, scene: str,
+                    workcell: str | None = None) -> str:
+    """The explanation report of the picture (nothing is executed); `scene` is its first line.
+
+    With `workcell`, the picture is moved by the hand-eye offset the KB holds for it
+    (:mod:`grasper.hand_eye`), as a trial on that workcell would be.
+    """
     seen = perceive(image, calibration)
     out = [scene]
     for o in seen.objects:
@@ -29,6 +35,11 @@ def explain_picture(image: np.ndarray, calibration: CameraCalibration, kb_dir: P
         out.append(f"perception outcome: {seen.outcome} (no plan)")
         return "\n".join(out)
     kb = KnowledgeBase(kb_dir)
+    eye = HandEye(kb, workcell) if workcell else None
+    if eye is not None and eye.fit.used:
+        seen = eye.correct(seen)
+        out.append(f"hand-eye offset of {workcell}: ({eye.fit.dx_mm:.2f}, {eye.fit.dy_mm:.2f}) mm, fitted to "
+                   f"{eye.fit.used} looks; the scene is planned moved by it")
     kb.assert_scene(seen.objects, seen.target, REST_OPENING_MM)  # the rest state (grasper.rig)
     try:
         plan = kb.plan(seen.target)

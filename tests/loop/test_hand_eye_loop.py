@@ -67,3 +67,12 @@ def test_learning_off_takes_no_look(tmp_path: Path) -> None:
     result = run_trials(cfg)
     assert all(r.hand_eye is None for r in result.records)
     assert not (tmp_path / "hand_eye.pl").exists()
+
+
+def test_explain_plans_the_scene_as_a_trial_would(learned) -> None:  # type: ignore[no-untyped-def]
+    from grasper.experiment import explain_scene
+
+    cfg, _ = learned
+    eye = HandEye(KnowledgeBase(cfg.kb_dir), cfg.rig().workcell)
+    text = explain_scene(seed=SEED, trial=TRIALS, kb_dir=cfg.kb_dir, clutter="high")
+    assert f"hand-eye offset of {cfg.rig().workcell}: ({eye.fit.dx_mm:.2f}, {eye.fit.dy_mm:.2f}) mm" in text
