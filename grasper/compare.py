@@ -371,7 +371,8 @@ def _paired(results: Sequence[dict[str, Any]], group: str, a: str, b: str, label
 
 
 def paired_rows(results: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Learning - fixed on the training groups; learned - initial KB on the transfer groups."""
+    """Learning - fixed on the training groups (and learning - learning without the hand-eye
+    offset, if that row ran); learned - initial KB on the transfer groups."""
     out = []
     groups = []
     for r in results:
@@ -379,6 +380,7 @@ def paired_rows(results: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
             groups.append(r["group"])
     for g in groups:
         for a, b, label in ((LEARNING, FIXED, "learning - fixed"),
+                            (LEARNING, LEARNING_NO_HAND_EYE, "learning - learning without the hand-eye offset"),
                             (TRANSFER_LEARNED, TRANSFER_INITIAL, "learned KB - initial KB (no learning)")):
             p = _paired(results, g, a, b, label)
             if p is not None:

@@ -34,7 +34,6 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
-from shapely.geometry import Point, Polygon
 
 from grasper import geometry
 from grasper.perception.facts import PerceptionResult
@@ -113,21 +112,26 @@ def put_back_offset(objects: Sequence[Any], x_mm: float, y_mm: float, angle_deg:
     """Where the seen piece put back at the grasp ``(x_mm, y_mm, angle_deg)`` lies along the
     closing axis: its extent's centre in the pad band, from the grasp point (mm).
 
-    The piece is the perceived object whose outline holds the grasp point; ``None`` if no
-    object does (the piece was not put back where it was grasped).
+    The piece is the one perceived object whose part in the pad band reaches across the
+    grasp point along the closing axis, as the part the pads closed on does (the grasp
+    point itself may lie off a small piece, where the pads were shifted along its faces);
+    ``None`` if no object or more than one does (the piece was not put back where it was
+    grasped, or it cannot be told apart).
 
     >>> class O:
     ...     vertices_mm = ((8.0, -5.0), (28.0, -5.0), (28.0, 5.0), (8.0, 5.0))
     >>> put_back_offset([O()], 20.0, 0.0, 0.0)     # x from -12 to +8 of the grasp point
     -2.0
+    >>> put_back_offset([O()], 20.0, 8.0, 0.0)     # 3 mm off the piece, the band still on it
+    -2.0
     """
-    here = Point(float(x_mm), float(y_mm))
-    held = [o for o in objects if Polygon(o.vertices_mm).contains(here)]
-    if len(held) != 1:
-        return None
-    plus, minus, _, _ = geometry.grasp_site(list(held[0].vertices_mm), [], x_mm, y_mm, angle_deg,
-                                            PAD_WIDTH_MM, 1, 1, 0.0, 0.0)
-    return (plus - minus) / 2.0
+    spans = []
+    for o in objects:
+        plus, minus, _, _ = geometry.grasp_site(list(o.vertices_mm), [], x_mm, y_mm, angle_deg,
+                                                PAD_WIDTH_MM, 1, 1, 0.0, 0.0)
+        if plus > 0.0 and minus > 0.0:
+            spans.append((plus - minus) / 2.0)
+    return spans[0] if len(spans) == 1 else None
 
 
 def shifted(seen: PerceptionResult, dx_mm: float, dy_mm: float) -> PerceptionResult:

@@ -8,6 +8,7 @@ import pytest
 from grasper.compare import (
     FIXED,
     LEARNING,
+    LEARNING_NO_HAND_EYE,
     CompareConfig,
     cells_for,
     format_table,
@@ -63,6 +64,18 @@ def test_the_grid_pairs_every_method_on_every_seed() -> None:
     learn = next(c for c in cells if c.runs[0].row == LEARNING)
     assert [r.kb for r in learn.runs] == ["fresh", "own"], "the transfer run uses the KB its learning run left"
     assert [r.learn for r in learn.runs] == [True, False]
+
+
+def test_the_hand_eye_ablation_is_its_own_row_and_pair() -> None:
+    cfg = CompareConfig(seeds=(3, 4), trials=5, transfer=None, hand_eye_ablation=True)
+    ablation = [c for c in cells_for(cfg) if c.runs[0].row == LEARNING_NO_HAND_EYE]
+    assert [c.seed for c in ablation] == [3, 4]
+    assert all(not r.hand_eye and r.learn and r.kb == "fresh" for c in ablation for r in c.runs)
+    assert all(r.hand_eye for c in cells_for(cfg) if c.runs[0].row != LEARNING_NO_HAND_EYE for r in c.runs)
+    runs = [_run(1, LEARNING, "0111"), _run(1, FIXED, "0101"), _run(1, LEARNING_NO_HAND_EYE, "0011")]
+    pairs = {p["comparison"]: p for p in paired_rows(runs)}
+    assert pairs["learning - learning without the hand-eye offset"]["per_seed_difference"] == [0.25]
+    assert pairs["learning - fixed"]["per_seed_difference"] == [0.25]
 
 
 def test_bad_configurations_are_refused() -> None:

@@ -80,6 +80,10 @@ def test_put_back_offset_is_the_band_centre_along_the_axis() -> None:
     assert put_back_offset([piece], 100.0, 5.0, 180.0) == pytest.approx(-2.0)  # the axis the other way
     assert put_back_offset([piece], 102.0, 0.0, 90.0) == pytest.approx(5.0)     # along y: 5 mm up
     assert put_back_offset([piece], 300.0, 5.0, 0.0) is None                    # nothing there
+    assert put_back_offset([piece], 102.0, 40.0, 0.0) is None                   # the band misses it
+    assert put_back_offset([piece], 102.0, 25.0, 0.0) == pytest.approx(0.0)     # 5 mm off it, the band on it
+    twin = Obj("o2", _rect(102.0, 20.0))                                        # two in the band: which?
+    assert put_back_offset([piece, twin], 100.0, 12.5, 0.0) is None
 
 
 def _seen(*verts: tuple[tuple[float, float], ...]) -> PerceptionResult:
