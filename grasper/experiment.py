@@ -275,7 +275,8 @@ def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any
 
     With ``hand_eye`` the perceived scene is moved by the workcell's offset before it is
     explained, and in a learning run a grasp whose expectations all held is followed by
-    a put-back look (:func:`look_again`).
+    a put-back look (:func:`look_again`) if the camera can take one (recorded frames
+    cannot: then nothing is put back).
     """
     t_start = time.perf_counter()
     physics0 = rig.physics_s()
@@ -302,7 +303,7 @@ def one_trial(index: int, cfg: RunConfig, kb: KnowledgeBase | None, planner: Any
             refinement = refine(kb, plan, index, record, timings)
         score(rig, record)
         planner.observe(plan, record.success)  # only the tabular baseline learns from outcomes
-        if hand_eye is not None and cfg.learn and record.violation is None:
+        if hand_eye is not None and cfg.learn and record.violation is None and rig.can_look_again:
             look_again(rig, plan, hand_eye, index, record, timings)  # it leaves the arm at rest
     if "rest" not in timings:
         t0 = time.perf_counter()

@@ -170,10 +170,14 @@ class Rig:
         self.arm.open_to(min(max(width_mm, 0.0), GRIPPER_MAX_OPENING_MM))
         self.arm.lift(SAFE_HEIGHT_MM)
 
+    @property
+    def can_look_again(self) -> bool:
+        """Whether the camera can take another picture of the scene as it is now."""
+        return callable(getattr(self.camera, "look_again", None))
+
     def look_again(self) -> tuple[np.ndarray, CameraCalibration] | None:
         """Another picture of the scene as it is now; None if the camera cannot take one."""
-        look = getattr(self.camera, "look_again", None)
-        return look() if callable(look) else None
+        return self.camera.look_again() if self.can_look_again else None  # type: ignore[attr-defined]
 
     def to_rest(self) -> None:
         """Bring the arm to the rest state of the module doc (rise, open, park, close).

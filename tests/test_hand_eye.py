@@ -154,3 +154,27 @@ def test_doctests() -> None:
     from grasper import hand_eye
 
     assert doctest.testmod(hand_eye).failed == 0
+
+
+def test_recorded_frames_cannot_look_again(tmp_path: Path) -> None:
+    import cv2
+
+    from grasper.rig import ImageFolderCamera, Rig
+
+    cv2.imwrite(str(tmp_path / "0001.png"), np.full((40, 40), 200, dtype=np.uint8))
+    rig = Rig(arm=None, camera=ImageFolderCamera(tmp_path))  # type: ignore[arg-type]
+    assert not rig.can_look_again and rig.look_again() is None
+
+
+def test_a_live_camera_looks_again() -> None:
+    from grasper.sim.rig import SimCamera, simulated_world
+
+    class Cam:
+        def capture(self, outlines, *, frame=None, view=0):  # type: ignore[no-untyped-def]
+            return (frame, view), None
+
+    world = simulated_world(seed=1, trial=0)
+    from grasper.rig import Rig
+
+    rig = Rig(arm=None, camera=SimCamera(Cam(), world, 7))  # type: ignore[arg-type]
+    assert rig.can_look_again and rig.look_again() == ((7, 1), None)  # the scene's second view
