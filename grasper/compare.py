@@ -448,7 +448,18 @@ def format_table(doc: dict[str, Any]) -> str:
 
 
 _COLOURS = {LEARNING: "tab:orange", TRANSFER_LEARNED: "tab:orange", FIXED: "tab:blue",
-            "guaranteed": "tab:gray", "montecarlo": "tab:green", "tabular": "tab:purple"}
+            LEARNING_NO_HAND_EYE: "tab:brown", "guaranteed": "tab:gray", "montecarlo": "tab:green",
+            "tabular": "tab:purple"}
+_SPARE_COLOURS = ("tab:red", "tab:pink", "tab:olive", "tab:cyan")
+
+
+def _colour(row: str, method: str, used: set[str]) -> str:
+    """A row's line colour: its own, else its method's, else a spare one not yet used in the plot."""
+    colour = _COLOURS.get(row) or _COLOURS.get(method)
+    if colour is None or colour in used:
+        colour = next((c for c in _SPARE_COLOURS if c not in used), "black")
+    used.add(colour)
+    return colour
 
 
 def plot_curves(doc: dict[str, Any], path: Path, window: int = 10) -> Path:
@@ -461,6 +472,7 @@ def plot_curves(doc: dict[str, Any], path: Path, window: int = 10) -> Path:
     groups = list(dict.fromkeys(r["group"] for r in doc["runs"]))
     fig, axes = plt.subplots(len(groups), 1, figsize=(8, 3.4 * len(groups)), dpi=110, squeeze=False)
     for ax, g in zip(axes[:, 0], groups, strict=True):
+        used: set[str] = set()
         for row in dict.fromkeys(r["row"] for r in doc["runs"] if r["group"] == g):
             runs = [r for r in doc["runs"] if r["group"] == g and r["row"] == row]
             n_trials = min(len(r["trials"]) for r in runs)
@@ -472,7 +484,7 @@ def plot_curves(doc: dict[str, Any], path: Path, window: int = 10) -> Path:
                 mid.append(sum(chunk) / len(chunk))
                 lo.append(a)
                 hi.append(b)
-            colour = _COLOURS.get(row, _COLOURS.get(runs[0]["method"]))
+            colour = _colour(row, runs[0]["method"], used)
             line = ax.plot(xs, mid, lw=2, color=colour, label=f"{row} ({len(runs)} seeds)")[0]
             ax.fill_between(xs, lo, hi, color=line.get_color(), alpha=0.15)
         ax.set_ylim(-0.02, 1.02)

@@ -113,3 +113,23 @@ def test_timing_summary_reports_refused_scenes_apart() -> None:
     assert table["planning"] == {"median": 7.0, "p95": 8.0, "n": 4}
     assert table["refused_planning"] == {"median": 8.0, "p95": 8.0, "n": 1}
     assert "refused_planning" not in timing_summary({"runs": [_run(1, LEARNING, "11")]}, LEARNING)
+
+
+def test_every_row_of_a_plot_gets_its_own_colour(tmp_path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    import matplotlib.axes
+
+    from grasper.compare import plot_curves
+
+    colours: list[str] = []
+    plot = matplotlib.axes.Axes.plot
+
+    def spy(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+        colours.append(kwargs["color"])
+        return plot(self, *args, **kwargs)
+
+    monkeypatch.setattr(matplotlib.axes.Axes, "plot", spy)
+    rows = [LEARNING, LEARNING_NO_HAND_EYE, FIXED, "a row never seen", "another one"]
+    runs = [_run(s, row, "0111011101") for row in rows for s in (1, 2)]
+    plot_curves({"runs": runs}, tmp_path / "curves.png")
+    assert len(colours) == len(rows) and len(set(colours)) == len(rows)
+    assert (tmp_path / "curves.png").exists()
