@@ -167,6 +167,7 @@ def test_recorded_frames_cannot_look_again(tmp_path: Path) -> None:
 
 
 def test_a_live_camera_looks_again() -> None:
+    from grasper.rig import Rig
     from grasper.sim.rig import SimCamera, simulated_world
 
     class Cam:
@@ -174,7 +175,5 @@ def test_a_live_camera_looks_again() -> None:
             return (frame, view), None
 
     world = simulated_world(seed=1, trial=0)
-    from grasper.rig import Rig
-
     rig = Rig(arm=None, camera=SimCamera(Cam(), world, 7))  # type: ignore[arg-type]
     assert rig.can_look_again and rig.look_again() == ((7, 1), None)  # the scene's second view
